@@ -1,0 +1,1 @@
+"""Explanation by abduction over ASP explanation patterns (arrives with the explanation issue)."""

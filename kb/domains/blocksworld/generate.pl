@@ -1,0 +1,72 @@
+/** <module> Uniformly random blocks-world problems
+
+generate(+N, -Init, -Goal) draws two states of N blocks (b1 ... bN)
+uniformly at random from all states (Slaney and Thiébaux, "Blocks World
+revisited", 2001): Init is the first, Goal the on/ontable atoms of the
+second.  The caller seeds the random generator.
+
+A state is a set of towers.  The number of states of N blocks with K towers
+is the Lah number L(N,K) = C(N-1,K-1) N!/K!, so K is drawn with that weight
+(exactly, with big integers); a uniformly random permutation cut at K-1
+uniformly chosen places then gives each K-tower state with equal chance.
+*/
+:- use_module(library(random)).
+
+%!  generate(+N, -Init, -Goal) is det.
+generate(N, Init, Goal) :-
+    must_be(positive_integer, N),
+    numlist(1, N, Is),
+    maplist([I, B]>>atom_concat(b, I, B), Is, Blocks),
+    random_state(Blocks, Towers0),
+    random_state(Blocks, Towers1),
+    foldl(tower_atoms, Towers0, Init0, [handempty]),
+    maplist([B, block(B)]>>true, Blocks, Types),
+    append(Types, Init0, Init),
+    foldl(tower_goal, Towers1, Goal, []).
+
+%!  random_state(+Blocks, -Towers) is det.
+%   Towers lists each tower bottom first.
+random_state(Blocks, Towers) :-
+    length(Blocks, N),
+    lah_numbers(N, Weights),
+    sum_list(Weights, Total),
+    R is random(Total),
+    pick(Weights, 1, R, K),
+    random_permutation(Blocks, Perm),
+    K1 is K - 1, N1 is N - 1,
+    (   K1 =:= 0 -> Cuts = [] ; randset(K1, N1, Cuts) ),
+    cut(Perm, 0, Cuts, Towers).
+
+%   lah_numbers(+N, -Ls): [L(N,1), ..., L(N,N)], L(N,K+1) = L(N,K) (N-K) / (K (K+1)).
+lah_numbers(N, [L1|Ls]) :-
+    numlist(1, N, Fs),
+    foldl([F, P0, P]>>(P is P0 * F), Fs, 1, L1),     % N!
+    lah_rest(1, N, L1, Ls).
+
+lah_rest(N, N, _, []) :- !.
+lah_rest(K, N, LK, [LK1|Ls]) :-
+    LK1 is LK * (N - K) // (K * (K + 1)),
+    K1 is K + 1,
+    lah_rest(K1, N, LK1, Ls).
+
+pick([W|Ws], K, R, Pick) :-
+    (   R < W -> Pick = K ; R1 is R - W, K1 is K + 1, pick(Ws, K1, R1, Pick) ).
+
+%   cut(+List, +Pos, +Cuts, -Pieces): split List after the positions in Cuts.
+cut(List, _, [], [List]) :- !.
+cut(List, Pos, [C|Cs], [Piece|Pieces]) :-
+    Len is C - Pos,
+    length(Piece, Len),
+    append(Piece, Rest, List),
+    cut(Rest, C, Cs, Pieces).
+
+tower_atoms([Bottom|Up], Atoms0, Atoms) :-
+    Atoms0 = [ontable(Bottom)|Atoms1],
+    stacked(Up, Bottom, Atoms1, Atoms).
+
+stacked([], Top, [clear(Top)|As], As).
+stacked([B|Bs], Below, [on(B, Below)|As0], As) :-
+    stacked(Bs, B, As0, As).
+
+tower_goal([Bottom|Up], [ontable(Bottom)|Gs0], Gs) :-
+    foldl([B, Below-G0, B-G]>>(G0 = [on(B, Below)|G]), Up, Bottom-Gs0, _-Gs).

@@ -1,0 +1,3 @@
+from midca.cli import main
+import sys
+sys.exit(main())

@@ -1,0 +1,201 @@
+"""The `midca` command line: one verb per job, output for people or (--json) for programs.
+
+Exit codes: 0 success, 1 the job failed (an impasse, errors in a file), 2 bad usage.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from midca import __version__
+from midca.errors import KbError
+from midca.prolog import PrologUnavailable
+
+
+class UsageError(Exception):
+    """Bad usage: exit code 2."""
+
+
+def _examples(*lines: str) -> str:
+    return "examples:\n" + "\n".join(f"  {line}" for line in lines)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="midca",
+        description="midca: a goal-reasoning agent with a metacognitive level, "
+                    "over knowledge bases in SWI-Prolog and ASP.",
+        epilog=_examples("midca run", "midca plan blocksworld problem.pl --planner asp",
+                         "midca check kb/domains/arsonist", "midca doctor"),
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--version", action="version", version=f"midca {__version__}")
+    verbs = p.add_subparsers(dest="verb", metavar="VERB")
+
+    def verb(name, help, examples):
+        return verbs.add_parser(name, help=help, description=help, epilog=_examples(*examples),
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+
+    run = verb("run", "run the agent on its default scenario (for now: plan the arsonist "
+                      "domain's first tower goal and show the plan)",
+               ["midca run", "midca run --planner asp --json"])
+    run.add_argument("--domain", default="arsonist", help="a domain name or folder (default: arsonist)")
+    run.add_argument("--problem", help="a problem file (default: the domain's problems/start.pl)")
+    _planner_options(run)
+
+    plan = verb("plan", "plan for a problem file's goal or tasks, and check the plan by simulating it",
+                ["midca plan blocksworld kb/domains/blocksworld/problems/sussman.pl",
+                 "midca plan arsonist kb/domains/arsonist/problems/start.pl --planner asp --json"])
+    plan.add_argument("domain", help="a domain name under kb/domains/ or a folder")
+    plan.add_argument("problem", help="a problem file: init/1 and goal/1 or tasks/1")
+    _planner_options(plan)
+
+    check = verb("check", "lint a domain: syntax, undefined predicates, unknown tasks, "
+                          "unbound effect variables, unsafe ASP rules",
+                 ["midca check kb/domains/blocksworld", "midca check my_domain/"])
+    check.add_argument("domain", help="a domain folder (or a name under kb/domains/)")
+
+    gen = verb("gen", "write a random problem of a domain that has a generator (generate/3)",
+               ["midca gen blocksworld --blocks 1000 --seed 3 -o bw1000.pl"])
+    gen.add_argument("domain")
+    gen.add_argument("--blocks", "--size", dest="size", type=int, required=True,
+                     help="the problem's size (for the blocks world: the number of blocks)")
+    gen.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    gen.add_argument("-o", "--output", help="write here instead of standard output")
+    gen.add_argument("--force", action="store_true", help="overwrite an existing output file")
+
+    verb("doctor", "check that every part midca needs is installed and works",
+         ["midca doctor"])
+    return p
+
+
+def _planner_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--planner", choices=["htn", "asp"], default="htn", help="default: htn")
+    p.add_argument("--max-seconds", type=float, default=60.0, help="wall-time limit (default 60)")
+    p.add_argument("--max-nodes", type=int, default=2_000_000, help="HTN search-node limit")
+    p.add_argument("--max-horizon", type=int, default=40, help="ASP plan-length limit (default 40)")
+    p.add_argument("--json", action="store_true", help="print JSON for programs")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.verb is None:
+        parser.print_help()
+        return 2
+    try:
+        return COMMANDS[args.verb](args)
+    except UsageError as e:
+        print(f"midca {args.verb}: {e}", file=sys.stderr)
+        return 2
+    except KbError as e:
+        for f in e.findings:
+            print(str(f).lstrip(": "), file=sys.stderr)
+        return 2 if _is_usage(e) else 1
+    except PrologUnavailable as e:
+        print(f"midca: {e}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("midca: interrupted", file=sys.stderr)
+        return 130
+
+
+def _is_usage(e: KbError) -> bool:
+    return any(f.message.startswith(("unknown domain", "unknown planner")) for f in e.findings)
+
+
+# --- verbs ------------------------------------------------------------------
+
+def cmd_run(args) -> int:
+    from midca.domain import resolve_domain
+    problem = args.problem or resolve_domain(args.domain) / "problems" / "start.pl"
+    if not Path(problem).is_file():
+        raise UsageError(f"no problem file {problem}; give one with --problem")
+    args.problem = str(problem)
+    return cmd_plan(args)
+
+
+def cmd_plan(args) -> int:
+    from midca.domain import Domain, Problem
+    from midca.planners import Limits, Plan, Tasks, plan, validate
+    domain = Domain.load(args.domain)
+    if not Path(args.problem).is_file():
+        raise UsageError(f"no such problem file: {args.problem}")
+    problem = Problem.load(args.problem)
+    if not problem.goal and not problem.tasks:
+        raise KbError(f"{args.problem}: the problem has neither goal/1 nor tasks/1")
+    target = Tasks(problem.tasks) if problem.tasks else problem.goal
+    limits = Limits(args.max_seconds, args.max_nodes, args.max_horizon)
+    result = plan(domain, problem.init, target, limits, planner=args.planner)
+    valid = None
+    if isinstance(result, Plan):
+        valid = validate(domain, problem.init, result.actions, problem.goal)
+    if args.json:
+        out = {"status": "plan" if isinstance(result, Plan) else "impasse",
+               "plan": list(result.actions) if isinstance(result, Plan) else None,
+               "reason": None if isinstance(result, Plan) else result.reason,
+               "seconds": round(result.seconds, 6), "planner": args.planner}
+        if valid is not None:
+            out.update(cost=result.cost, valid=valid.ok)
+        print(json.dumps(out))
+    elif isinstance(result, Plan):
+        print(f"{domain.name}: {'tasks ' + ', '.join(problem.tasks) if problem.tasks else 'goal ' + ', '.join(problem.goal)}")
+        for i, a in enumerate(result.actions, 1):
+            print(f"{i:4d}  {a}")
+        check = "checked by simulation" if valid.ok else f"INVALID: {valid.reason}"
+        print(f"{len(result)} actions, cost {result.cost:g}, {args.planner} planner, "
+              f"{result.seconds:.3f} s; {check}")
+    else:
+        print(f"impasse ({args.planner} planner, {result.seconds:.3f} s): {result.reason}")
+    if valid is not None and not valid.ok:
+        return 1
+    return 0 if isinstance(result, Plan) else 1
+
+
+def cmd_check(args) -> int:
+    from midca.domain import Domain
+    domain = Domain.load(args.domain, strict=False)
+    for f in domain.findings:
+        print(f)
+    errors, warnings = len(domain.errors), len(domain.findings) - len(domain.errors)
+    summary = f"{domain.folder}: {errors} error{'s' * (errors != 1)}, {warnings} warning{'s' * (warnings != 1)}"
+    print(summary if domain.findings else f"{domain.folder}: clean", file=sys.stderr)
+    return 1 if errors else 0
+
+
+def cmd_gen(args) -> int:
+    from midca.domain import Domain
+    if args.size < 1:
+        raise UsageError("--blocks must be at least 1")
+    out = Path(args.output) if args.output else None
+    if out and out.exists() and not args.force:
+        raise UsageError(f"{out} exists; not overwriting it (use --force)")
+    domain = Domain.load(args.domain)
+    text = domain.generate(args.size, args.seed)
+    if out:
+        out.write_text(text)
+        print(f"wrote {out}", file=sys.stderr)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def cmd_doctor(args) -> int:
+    from midca.doctor import report
+    ok = True
+    for name, version, fix in report():
+        if fix:
+            ok = False
+            print(f"  {name:<12} MISSING  {fix}")
+        else:
+            print(f"  {name:<12} {version}")
+    print("all required parts work" if ok else "some parts are missing: see above", file=sys.stderr)
+    return 0 if ok else 1
+
+
+COMMANDS = {"run": cmd_run, "plan": cmd_plan, "check": cmd_check, "gen": cmd_gen,
+            "doctor": cmd_doctor}
+
+if __name__ == "__main__":
+    sys.exit(main())

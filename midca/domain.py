@@ -1,0 +1,150 @@
+"""Domains and problems: logic files loaded into SWI-Prolog, errors as `file:line: message`.
+
+A domain is a folder under `kb/domains/` (or any folder) of Prolog files in
+the vocabulary of `kb/README.md`, and optionally ASP files.  `Domain.load`
+reads it into a Prolog module of its own; a state is a set of ground atoms,
+exchanged with Prolog as text in canonical Prolog syntax (`on(a,b)`).
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from importlib.resources import files
+from pathlib import Path
+from typing import Iterable
+
+from midca import asp, prolog
+from midca.errors import Finding, KbError
+
+State = frozenset  # of atom texts, e.g. frozenset({"on(a,b)", "handempty"})
+
+
+def domains_root() -> Path:
+    """The folder of the domains that ship with midca."""
+    return Path(str(files("midca.kb"))) / "domains"
+
+
+def known_domains() -> list[str]:
+    return sorted(p.name for p in domains_root().iterdir() if p.is_dir() and not p.name.startswith(("_", ".")))
+
+
+def resolve_domain(spec: str | os.PathLike) -> Path:
+    """A domain folder from a name under kb/domains/ or a path."""
+    path = Path(spec)
+    if path.is_dir():
+        return path.resolve()
+    shipped = domains_root() / str(spec)
+    if shipped.is_dir():
+        return shipped
+    raise KbError(f"unknown domain {str(spec)!r}: not a folder, and not one of "
+                  f"{', '.join(known_domains())}")
+
+
+def _findings(dicts) -> list[Finding]:
+    return [Finding(str(d["file"]), int(d["line"]), str(d["message"]), str(d["severity"]))
+            for d in dicts]
+
+
+@dataclass
+class Domain:
+    """A loaded domain: its folder, its Prolog module and what loading found."""
+    name: str
+    folder: Path
+    module: str
+    findings: list[Finding] = field(default_factory=list)
+
+    @classmethod
+    def load(cls, spec: str | os.PathLike, strict: bool = True) -> "Domain":
+        """Load a domain; with `strict`, raise KbError when any file has an error."""
+        folder = resolve_domain(spec)
+        pl_files = sorted(str(p) for p in folder.glob("*.pl"))
+        if not pl_files:
+            raise KbError(f"{folder}: no Prolog files (*.pl): not a domain folder")
+        j = prolog.janus()
+        r = j.query_once("kb_load(N, Fs, M, Found)", {"N": folder.name, "Fs": pl_files})
+        found = _findings(r["Found"])
+        found += asp.check_files(sorted(folder.glob("*.lp")))
+        domain = cls(folder.name, folder, r["M"], sorted(found))
+        if strict and domain.errors:
+            j.query_once("kb_unload(M)", {"M": domain.module})
+            raise KbError(domain.errors)
+        return domain
+
+    @property
+    def errors(self) -> list[Finding]:
+        return [f for f in self.findings if f.severity == "error"]
+
+    def reload(self) -> "Domain":
+        """A fresh load of the same folder (the old module is kept if the new one fails)."""
+        new = Domain.load(self.folder)
+        prolog.janus().query_once("kb_unload(M)", {"M": self.module})
+        return new
+
+    def describe(self) -> dict:
+        """The domain's declared predicates, operators and compound tasks."""
+        d = prolog.janus().query_once("kb_describe(M, D)", {"M": self.module})["D"]
+        return {k: list(v) for k, v in d.items()}
+
+    def generate(self, size: int, seed: int = 0) -> str:
+        """A random problem file of the given size from the domain's generate/3."""
+        try:
+            return prolog.janus().query_once("kb_generate(M, N, S, T)", {
+                "M": self.module, "N": size, "S": seed})["T"]
+        except Exception as e:         # janus_swi.PrologError, whose import must wait for janus()
+            if "generate/3" in str(e):
+                raise KbError(f"domain {self.name} has no generator: define generate(+Size, -Init, -Goal)")
+            raise KbError(f"the generator of {self.name} failed: {e}")
+
+    # -- state ---------------------------------------------------------------
+    def set_state(self, state: Iterable[str], goal: Iterable[str] = ()) -> None:
+        """Make `state` the module's current state and `goal` its goal/1 facts."""
+        j = prolog.janus()
+        bad = j.query_once("kb_set_state(M, S, E)", {"M": self.module, "S": list(state)})["E"]
+        bad += j.query_once("kb_set_goal(M, G, E)", {"M": self.module, "G": list(goal)})["E"]
+        if bad:
+            raise KbError([Finding("", 0, f"bad atom {text}: {why}") for text, why in bad])
+
+    def state(self) -> State:
+        return frozenset(prolog.janus().query_once("kb_state(M, S)", {"M": self.module})["S"])
+
+    def apply(self, state: Iterable[str], actions: Iterable[str]) -> "Transition":
+        """γ: apply actions in order with the domain's operators."""
+        r = prolog.janus().query_once("kb_apply(M, S, As, R)", {
+            "M": self.module, "S": list(state), "As": list(actions)})["R"]
+        if r["ok"] == "true":
+            return Transition(True, frozenset(r["state"]))
+        return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"])
+
+    def unmet(self, state: Iterable[str], goal: Iterable[str]) -> list[str]:
+        """The literals of `goal` that do not hold in `state`."""
+        self.set_state(state)
+        return list(prolog.janus().query_once("kb_goal_holds(M, G, U)", {
+            "M": self.module, "G": list(goal)})["U"])
+
+
+@dataclass(frozen=True)
+class Transition:
+    """The outcome of applying actions: the final state, or where and why it stopped."""
+    ok: bool
+    state: State
+    failed_step: int = 0           # 1-based index of the action that failed
+    failed_action: str = ""
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A problem file: an initial state and a goal (atoms) or HTN tasks."""
+    file: Path
+    init: State
+    goal: tuple[str, ...] = ()
+    tasks: tuple[str, ...] = ()
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> "Problem":
+        p = Path(path)
+        r = prolog.janus().query_once("kb_read_problem(F, P)", {"F": str(p.resolve())})["P"]
+        found = [f for f in _findings(r["findings"]) if f.severity == "error"]
+        if found:
+            raise KbError(found)
+        return cls(p, frozenset(r["init"]), tuple(r["goal"]), tuple(r["tasks"]))

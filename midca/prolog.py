@@ -1,0 +1,68 @@
+"""The one gateway to SWI-Prolog: find it, start it in-process, load midca's Prolog code.
+
+janus-swi embeds the SWI-Prolog it was built against.  On Debian 12 that is a
+project-local copy (see scripts/setup.sh), so before `janus_swi` is imported
+this module points SWI_HOME_DIR at it and loads its libswipl first, which lets
+`.venv/bin/midca` run from any folder without sourcing anything.
+"""
+from __future__ import annotations
+
+import ctypes
+import functools
+import os
+import sys
+from importlib.resources import files
+from pathlib import Path
+
+HOME_FILE = Path(sys.prefix) / "midca-swi-home"   # written by scripts/setup.sh
+MIN_VERSION = 90112
+
+
+class PrologUnavailable(RuntimeError):
+    """SWI-Prolog or janus-swi cannot be started; the message says how to fix it."""
+
+
+def swi_home() -> Path | None:
+    """The SWI-Prolog home midca uses: $MIDCA_SWI_HOME, else the one setup recorded."""
+    if os.environ.get("MIDCA_SWI_HOME"):
+        return Path(os.environ["MIDCA_SWI_HOME"])
+    if HOME_FILE.is_file():
+        return Path(HOME_FILE.read_text().strip())
+    return None
+
+
+def _preload(home: Path) -> None:
+    os.environ["SWI_HOME_DIR"] = str(home)
+    # The libswipl beside that home must win over any older system copy.
+    for lib in sorted(home.glob("lib/*/libswipl.so.*")) or sorted(
+            home.parent.parent.glob("lib/*/libswipl.so.*")):
+        ctypes.CDLL(str(lib), mode=ctypes.RTLD_GLOBAL)
+        return
+
+
+@functools.cache
+def janus():
+    """The janus_swi module, with SWI-Prolog started and midca's Prolog libraries loaded."""
+    home = swi_home()
+    if home is not None:
+        if not home.is_dir():
+            raise PrologUnavailable(f"SWI-Prolog home {home} is missing; run scripts/setup.sh")
+        _preload(home)
+    try:
+        import janus_swi
+    except ImportError as e:
+        raise PrologUnavailable(f"janus-swi cannot be imported ({e}); run scripts/setup.sh") from e
+    version = janus_swi.query_once("current_prolog_flag(version, V)")["V"]
+    if version < MIN_VERSION:
+        raise PrologUnavailable(f"SWI-Prolog {version} is older than 9.1.12; run scripts/setup.sh")
+    for package, name in (("midca", "kb.pl"), ("midca.planners", "htn.pl"),
+                          ("midca.planners", "ground.pl")):
+        path = files(package) / name
+        janus_swi.query_once("use_module(F)", {"F": str(path)})
+    return janus_swi
+
+
+def version() -> str:
+    """SWI-Prolog's version as text, e.g. '9.2.9'."""
+    v = janus().query_once("current_prolog_flag(version, V)")["V"]
+    return f"{v // 10000}.{v // 100 % 100}.{v % 100}"

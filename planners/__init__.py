@@ -1,0 +1,111 @@
+"""Planners behind one interface: `plan(domain, state, goal_or_tasks, limits) -> Plan | Impasse`.
+
+Two planners read the same operators of a domain:
+
+* ``htn``: SHOP2-style total-order HTN decomposition, written in Prolog
+  (planners/htn.pl).  A goal is planned as the task ``achieve(Goal)``, for
+  which the domain provides methods; tasks may also be given directly.
+* ``asp``: sequential planning in clingo, multi-shot with the horizon grown
+  one step at a time, so its plans are shortest (planners/asp.py).
+
+Every planner returns an `Impasse` with a reason rather than hang or raise
+on a problem it cannot solve within its `Limits`.  `validate` applies a plan
+with the operators (γ) and checks that the goal holds.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Iterable
+
+from midca.domain import Domain, Transition
+from midca.errors import KbError
+
+PLANNERS = ("htn", "asp")
+
+
+@dataclass(frozen=True)
+class Limits:
+    """How far a planner may go before it gives up with an impasse."""
+    max_seconds: float = 60.0
+    max_nodes: int = 2_000_000      # HTN search nodes
+    max_horizon: int = 40           # ASP plan length
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A list of ground actions (texts), with its cost and how it was found."""
+    actions: tuple[str, ...]
+    cost: float = 0
+    planner: str = ""
+    seconds: float = 0.0
+    stats: dict = field(default_factory=dict, compare=False)
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+    def __iter__(self):
+        return iter(self.actions)
+
+
+@dataclass(frozen=True)
+class Impasse:
+    """No plan: the reason says why (no applicable method for a task, a limit reached, ...)."""
+    reason: str
+    planner: str = ""
+    seconds: float = 0.0
+    stats: dict = field(default_factory=dict, compare=False)
+
+    def __bool__(self) -> bool:      # an impasse is never a usable plan
+        return False
+
+
+class Tasks(tuple):
+    """HTN tasks, told apart from a goal (a conjunction of atoms) by their type."""
+
+
+def plan(domain: Domain, state: Iterable[str], goal_or_tasks: Iterable[str] | Tasks,
+         limits: Limits = Limits(), planner: str = "htn") -> Plan | Impasse:
+    """Plan for a goal (atoms, `not(Atom)` allowed) or for `Tasks`, from `state`."""
+    if planner not in PLANNERS:
+        raise KbError(f"unknown planner {planner!r}; known: {', '.join(PLANNERS)}")
+    started = time.perf_counter()
+    if planner == "htn":
+        from midca.planners import htn
+        result = htn.plan(domain, state, goal_or_tasks, limits)
+    else:
+        if isinstance(goal_or_tasks, Tasks):
+            return Impasse("the ASP planner plans for goals, not HTN tasks", "asp")
+        from midca.planners import asp
+        result = asp.plan(domain, state, tuple(goal_or_tasks), limits)
+    seconds = time.perf_counter() - started
+    if isinstance(result, Plan):
+        return Plan(result.actions, result.cost, planner, seconds, result.stats)
+    return Impasse(result.reason, planner, seconds, result.stats)
+
+
+@dataclass(frozen=True)
+class Validation:
+    """Whether a plan is executable from a state and achieves the goal."""
+    ok: bool
+    transition: Transition
+    unmet: tuple[str, ...] = ()
+
+    @property
+    def reason(self) -> str:
+        if not self.transition.ok:
+            t = self.transition
+            return f"step {t.failed_step} {t.failed_action}: {t.reason}"
+        if self.unmet:
+            return "the goal does not hold at the end: " + ", ".join(self.unmet)
+        return "ok"
+
+
+def validate(domain: Domain, state: Iterable[str], actions: Iterable[str],
+             goal: Iterable[str] = ()) -> Validation:
+    """Apply `actions` from `state` with the domain's operators; check `goal` at the end."""
+    t = domain.apply(state, actions)
+    if not t.ok:
+        return Validation(False, t)
+    unmet = tuple(domain.unmet(t.state, goal))
+    return Validation(not unmet, t, unmet)

@@ -1,0 +1,123 @@
+#!/usr/bin/env bash
+# Set up whatever is missing for midca, and nothing else: Debian packages it
+# needs, an SWI-Prolog new enough for janus-swi, and the virtual environment
+# at .venv/.  Idempotent; each step checks before it acts, so a second run
+# takes a second or two.  It never edits the system's apt sources.
+#
+#   scripts/setup.sh            # set up (used by `make run` and `make test`)
+#   MIDCA_PYTHON=python3.12 scripts/setup.sh
+set -euo pipefail
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+venv=$root/.venv
+swi_prefix=$root/.swipl            # project-local SWI-Prolog (Debian 12 only)
+min_swi=90112                      # janus-swi needs SWI-Prolog >= 9.1.12
+say() { printf 'setup: %s\n' "$*" >&2; }
+die() { printf 'setup: error: %s\n' "$*" >&2; exit 1; }
+
+as_root() {
+    if [ "$(id -u)" -eq 0 ]; then "$@"
+    elif command -v sudo >/dev/null; then sudo "$@"
+    else die "need root to run: $* (run as root, or install sudo)"; fi
+}
+
+apt_updated=
+apt_install() {  # apt_install PKG...: install from the system's own sources
+    command -v apt-get >/dev/null || die "missing $*; this script knows Debian's apt-get only"
+    say "installing Debian packages: $*"
+    if ! as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q "$@" >/dev/null; then
+        [ -n "$apt_updated" ] && die "apt-get install $* failed"
+        as_root apt-get update -q >/dev/null; apt_updated=1
+        as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q "$@" >/dev/null \
+            || die "apt-get install $* failed"
+    fi
+}
+
+# --- Python ---------------------------------------------------------------
+python=${MIDCA_PYTHON:-python3}
+command -v "$python" >/dev/null || apt_install python3
+"$python" -c 'import sys; sys.exit(sys.version_info < (3, 11))' \
+    || die "$python is $("$python" -V 2>&1); midca needs Python >= 3.11"
+
+# janus-swi is built from source: it needs a C compiler and Python's headers.
+command -v gcc >/dev/null || apt_install gcc libc6-dev
+pyinc=$("$python" -c 'import sysconfig; print(sysconfig.get_paths()["include"])')
+[ -f "$pyinc/Python.h" ] || apt_install python3-dev
+
+# --- SWI-Prolog >= 9.1.12 -------------------------------------------------
+swi_version() {  # swi_version SWIPL: prints the version as an integer, e.g. 90209
+    "$1" --dump-runtime-variables 2>/dev/null | sed -n 's/^PLVERSION="\([0-9]*\)".*/\1/p'
+}
+
+# Debian 12 ships 9.0.4: take Debian 13's packages into .swipl/, unpacked, not
+# installed, through a private apt source list (the system's stays untouched).
+install_local_swi() {
+    say "SWI-Prolog >= 9.1.12 is not packaged for this release; fetching Debian 13's into .swipl/"
+    apt_install libtcmalloc-minimal4 libossp-uuid16 libgmp10 ca-certificates
+    local work=$swi_prefix/apt
+    rm -rf "$swi_prefix"; mkdir -p "$work/lists/partial" "$work/cache/archives/partial" "$work/debs"
+    echo "deb [signed-by=/usr/share/keyrings/debian-archive-keyring.gpg] http://deb.debian.org/debian trixie main" \
+        > "$work/sources.list"
+    local opts=(-o "Dir::Etc::SourceList=$work/sources.list" -o Dir::Etc::SourceParts=/dev/null
+                -o "Dir::State::Lists=$work/lists" -o "Dir::Cache=$work/cache"
+                -o APT::Sandbox::User=root)
+    apt-get "${opts[@]}" update -q >/dev/null || die "could not read Debian 13's package lists"
+    (cd "$work/debs" && apt-get "${opts[@]}" download -q \
+        swi-prolog-core swi-prolog-core-packages swi-prolog-nox >/dev/null) \
+        || die "could not download Debian 13's SWI-Prolog packages"
+    for deb in "$work/debs"/*.deb; do dpkg -x "$deb" "$swi_prefix"; done
+    rm -rf "$work"
+    local home=$swi_prefix/usr/lib/swi-prolog arch=$swi_prefix/usr/lib/x86_64-linux-gnu
+    # janus-swi links against $home/lib/<arch>; Debian keeps libswipl elsewhere.
+    local pllib; pllib=$(ls -d "$home"/lib/*-linux | head -n 1)
+    ln -sf "$arch"/libswipl.so* "$pllib"/
+    mkdir -p "$swi_prefix/bin"
+    cat > "$swi_prefix/bin/swipl" <<EOF
+#!/bin/sh
+# Runs the project-local SWI-Prolog (written by scripts/setup.sh).
+SWI_HOME_DIR='$home' LD_LIBRARY_PATH='$arch'\${LD_LIBRARY_PATH:+:\$LD_LIBRARY_PATH} exec '$home/bin/$(basename "$pllib")/swipl' "\$@"
+EOF
+    chmod +x "$swi_prefix/bin/swipl"
+    # Debian builds the autoload indexes at install time; an unpacked tree has none.
+    "$swi_prefix/bin/swipl" -q -g "
+        make_library_index('$home/library'),
+        forall(( directory_member('$home/library/ext', D, [file_type(directory)]) ),
+               make_library_index(D)),
+        halt" || die "could not index the unpacked SWI-Prolog library"
+    [ "$(swi_version "$swi_prefix/bin/swipl")" -ge "$min_swi" ] || die "the unpacked SWI-Prolog does not run"
+}
+
+swipl=
+if [ -x "$swi_prefix/bin/swipl" ] && [ "$(swi_version "$swi_prefix/bin/swipl")" -ge "$min_swi" ] 2>/dev/null; then
+    swipl=$swi_prefix/bin/swipl
+elif command -v swipl >/dev/null && [ "$(swi_version swipl)" -ge "$min_swi" ] 2>/dev/null; then
+    swipl=$(command -v swipl)
+else
+    candidate=$(apt-cache policy swi-prolog-core 2>/dev/null | sed -n 's/^ *Candidate: *//p')
+    if [ -n "$candidate" ] && [ "$candidate" != "(none)" ] \
+        && dpkg --compare-versions "$candidate" ge 9.1.12; then
+        apt_install swi-prolog-core swi-prolog-core-packages
+        swipl=$(command -v swipl)
+    else
+        install_local_swi
+        swipl=$swi_prefix/bin/swipl
+    fi
+fi
+swi_home=$("$swipl" --dump-runtime-variables | sed -n 's/^PLBASE="\(.*\)";$/\1/p')
+
+# --- the virtual environment ----------------------------------------------
+if [ ! -x "$venv/bin/python" ]; then
+    "$python" -m venv "$venv" 2>/dev/null || { apt_install python3-venv; rm -rf "$venv"; "$python" -m venv "$venv"; }
+fi
+# Reinstall only when the dependencies or the SWI-Prolog in use changed.
+stamp=$venv/.midca-setup
+want="$(sha256sum "$root/pyproject.toml" | cut -c1-16) $swi_home"
+if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ] || ! "$venv/bin/python" -c 'import midca' 2>/dev/null; then
+    say "installing midca and its Python packages into .venv/"
+    # janus-swi finds the SWI-Prolog to build against through `swipl` on PATH.
+    PATH=$(dirname "$swipl"):$PATH "$venv/bin/pip" install -q --disable-pip-version-check \
+        -e "$root[test,bench]" || die "pip install failed"
+    echo "$want" > "$stamp"
+fi
+# Where the package finds its SWI-Prolog at run time, without sourcing anything.
+echo "$swi_home" > "$venv/midca-swi-home"
