@@ -60,13 +60,12 @@ class Domain:
         pl_files = sorted(str(p) for p in folder.glob("*.pl"))
         if not pl_files:
             raise KbError(f"{folder}: no Prolog files (*.pl): not a domain folder")
-        j = prolog.janus()
-        r = j.query_once("kb_load(N, Fs, M, Found)", {"N": folder.name, "Fs": pl_files})
+        r = prolog.once("kb_load(N, Fs, M, Found)", N=folder.name, Fs=pl_files)
         found = _findings(r["Found"])
         found += asp.check_files(sorted(folder.glob("*.lp")))
         domain = cls(folder.name, folder, r["M"], sorted(found))
         if strict and domain.errors:
-            j.query_once("kb_unload(M)", {"M": domain.module})
+            prolog.once("kb_unload(M)", M=domain.module)
             raise KbError(domain.errors)
         return domain
 
@@ -77,19 +76,18 @@ class Domain:
     def reload(self) -> "Domain":
         """A fresh load of the same folder (the old module is kept if the new one fails)."""
         new = Domain.load(self.folder)
-        prolog.janus().query_once("kb_unload(M)", {"M": self.module})
+        prolog.once("kb_unload(M)", M=self.module)
         return new
 
     def describe(self) -> dict:
         """The domain's declared predicates, operators and compound tasks."""
-        d = prolog.janus().query_once("kb_describe(M, D)", {"M": self.module})["D"]
+        d = prolog.once("kb_describe(M, D)", M=self.module)["D"]
         return {k: list(v) for k, v in d.items()}
 
     def generate(self, size: int, seed: int = 0) -> str:
         """A random problem file of the given size from the domain's generate/3."""
         try:
-            return prolog.janus().query_once("kb_generate(M, N, S, T)", {
-                "M": self.module, "N": size, "S": seed})["T"]
+            return prolog.once("kb_generate(M, N, S, T)", M=self.module, N=size, S=seed)["T"]
         except Exception as e:         # janus_swi.PrologError, whose import must wait for janus()
             if "generate/3" in str(e):
                 raise KbError(f"domain {self.name} has no generator: define generate(+Size, -Init, -Goal)")
@@ -98,19 +96,17 @@ class Domain:
     # -- state ---------------------------------------------------------------
     def set_state(self, state: Iterable[str], goal: Iterable[str] = ()) -> None:
         """Make `state` the module's current state and `goal` its goal/1 facts."""
-        j = prolog.janus()
-        bad = j.query_once("kb_set_state(M, S, E)", {"M": self.module, "S": list(state)})["E"]
-        bad += j.query_once("kb_set_goal(M, G, E)", {"M": self.module, "G": list(goal)})["E"]
+        bad = prolog.once("kb_set_state(M, S, E)", M=self.module, S=list(state))["E"]
+        bad += prolog.once("kb_set_goal(M, G, E)", M=self.module, G=list(goal))["E"]
         if bad:
             raise KbError([Finding("", 0, f"bad atom {text}: {why}") for text, why in bad])
 
     def state(self) -> State:
-        return frozenset(prolog.janus().query_once("kb_state(M, S)", {"M": self.module})["S"])
+        return frozenset(prolog.once("kb_state(M, S)", M=self.module)["S"])
 
     def apply(self, state: Iterable[str], actions: Iterable[str]) -> "Transition":
         """γ: apply actions in order with the domain's operators."""
-        r = prolog.janus().query_once("kb_apply(M, S, As, R)", {
-            "M": self.module, "S": list(state), "As": list(actions)})["R"]
+        r = prolog.once("kb_apply(M, S, As, R)", M=self.module, S=list(state), As=list(actions))["R"]
         if r["ok"] == "true":
             return Transition(True, frozenset(r["state"]))
         return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"])
@@ -118,8 +114,7 @@ class Domain:
     def unmet(self, state: Iterable[str], goal: Iterable[str]) -> list[str]:
         """The literals of `goal` that do not hold in `state`."""
         self.set_state(state)
-        return list(prolog.janus().query_once("kb_goal_holds(M, G, U)", {
-            "M": self.module, "G": list(goal)})["U"])
+        return list(prolog.once("kb_goal_holds(M, G, U)", M=self.module, G=list(goal))["U"])
 
 
 @dataclass(frozen=True)
@@ -143,7 +138,7 @@ class Problem:
     @classmethod
     def load(cls, path: str | os.PathLike) -> "Problem":
         p = Path(path)
-        r = prolog.janus().query_once("kb_read_problem(F, P)", {"F": str(p.resolve())})["P"]
+        r = prolog.once("kb_read_problem(F, P)", F=str(p.resolve()))["P"]
         found = [f for f in _findings(r["findings"]) if f.severity == "error"]
         if found:
             raise KbError(found)

@@ -43,6 +43,7 @@ taken; its bindings are backtracked over), as in SHOP2.
 
 :- dynamic
     src/5,                   % Module, Term, File, Line, VarNames
+    kb_root/1,               % the folder of midca's own kb/ (set by midca.prolog)
     finding_/4,              % Severity, File, Line, Message
     generation/1.
 
@@ -146,15 +147,16 @@ message_to_codes(E, Codes) :-
 add_term((:- include(Rel)), M, File, Line, _, Seen) :-
     !,
     file_directory_name(File, Dir),
-    (   ( atom(Rel) ; string(Rel) )
-    ->  ( file_name_extension(_, '', Rel) -> file_name_extension(Rel, pl, Rel1) ; Rel1 = Rel ),
-        absolute_file_name(Rel1, Inc, [relative_to(Dir)]),
+    (   include_base(Rel, Dir, Base, Rel0)
+    ->  ( file_name_extension(_, '', Rel0) -> file_name_extension(Rel0, pl, Rel1) ; Rel1 = Rel0 ),
+        absolute_file_name(Rel1, Inc, [relative_to(Base)]),
         (   exists_file(Inc)
         ->  load_file(M, Inc, Seen)
         ;   note(error, File, Line, "include: no such file ~w", [Inc])
         )
-    ;   note(error, File, Line, "include/1 takes a relative file name, not ~q", [Rel])
+    ;   note(error, File, Line, "include/1 takes a file name relative to the including file, or kb(Path), not ~q", [Rel])
     ).
+
 add_term((:- module(_, _)), _, File, Line, _, _) :-
     !,
     note(warning, File, Line,
@@ -172,6 +174,14 @@ add_term(T, M, File, Line, Vs, _) :-
     ( is_list(Expanded) -> Clauses = Expanded ; Clauses = [Expanded] ),
     forall(member(C, Clauses), add_clause(C, M, File, Line, Vs)).
 
+%   include_base(+Spec, +Dir, -Base, -Rel): kb(Path) is relative to midca's
+%   own kb/ folder (kb_root/1, set by Python); a plain name to Dir.
+include_base(kb(Rel0), _, Base, Rel) :-
+    !,
+    kb_root(Base),
+    format(atom(Rel), '~w', [Rel0]).
+include_base(Rel, Dir, Dir, Rel) :-
+    ( atom(Rel) ; string(Rel) ).
 add_clause(C, M, File, Line, Vs) :-
     (   catch(assertz(M:C), E, (message_text(E, Text), note(error, File, Line, "~w", [Text]), fail))
     ->  assertz(src(M, C, File, Line, Vs))
@@ -208,21 +218,26 @@ declare_state(M) :-
 %
 %   Make Atoms (a list of texts or terms) the state of Module.  Errors lists
 %   the texts that are not ground atoms of a declared predicate, each as
-%   Text-Reason.
+%   Text-Reason.  Facts are stored in the standard order of terms, whatever
+%   the order of Atoms, so that what enumerates them is deterministic.
 
 kb_set_state(M, Atoms, Errors) :-
     forall(fluent(M, N/A), ( functor(H, N, A), retractall(M:H) )),
-    foldl(add_state_atom(M), Atoms, Errors, []).
+    state_terms(Atoms, M, Terms, Errors),
+    sort(Terms, Sorted),
+    forall(member(T, Sorted), assertz(M:T)).
 
-add_state_atom(M, Text, Es0, Es) :-
+state_terms([], _, [], []).
+state_terms([Text|Xs], M, Ts, Es) :-
     (   \+ to_term(Text, _, _)
-    ->  once(to_term_error(Text, Why)), Es0 = [Text-Why|Es]
+    ->  once(to_term_error(Text, Why)), Ts = Ts1, Es = [Text-Why|Es1]
     ;   to_term(Text, T, _),
         (   atom_problem(M, T, Why)
-        ->  Es0 = [Text-Why|Es]
-        ;   ( M:T -> true ; assertz(M:T) ), Es0 = Es
+        ->  Ts = Ts1, Es = [Text-Why|Es1]
+        ;   Ts = [T|Ts1], Es = Es1
         )
-    ).
+    ),
+    state_terms(Xs, M, Ts1, Es1).
 
 %   to_term(+Text, -Term, -Why): Term is the term Text denotes (Text may be
 %   a term already); fails, with nothing bound, when Text cannot be read.
@@ -251,9 +266,14 @@ atom_problem(M, T, Why) :-
     format(string(Why), "unknown predicate ~w/~w (declared: ~w)", [N, A, Known]).
 
 known_predicates(M, Text) :-
-    findall(PI, fluent(M, PI), PIs0),
+    findall(PI, fluent(M, PI), PIs),
+    pi_list(PIs, Text).
+
+%   pi_list(+PIs, -Text): "a/1, b/2" for a list of Name/Arity, sorted.
+pi_list(PIs0, Text) :-
     sort(PIs0, PIs),
-    atomic_list_concat(PIs, ', ', Text).
+    maplist([N/A, S]>>format(string(S), "~w/~w", [N, A]), PIs, Ss),
+    atomic_list_concat(Ss, ', ', Text).
 
 %!  kb_state(+Module, -Atoms) is det.
 %
@@ -398,9 +418,8 @@ step_error(M, Text, Why) :- to_term(Text, A, _), inapplicable(M, A, Why).
 
 inapplicable(M, A, Why) :-
     (   \+ ( callable(A), catch(M:operator(A, _, _, _), _, fail) )
-    ->  findall(N/Ar, ( catch(M:operator(H, _, _, _), _, fail), functor(H, N, Ar) ), Ops0),
-        sort(Ops0, Ops),
-        atomic_list_concat(Ops, ', ', Known),
+    ->  findall(N/Ar, ( catch(M:operator(H, _, _, _), _, fail), functor(H, N, Ar) ), Ops),
+        pi_list(Ops, Known),
         format(string(Why), "no operator ~q (operators: ~w)", [A, Known])
     ;   M:operator(A, Pre, _, _),
         first_failing(M, Pre, Lit)

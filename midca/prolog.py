@@ -59,7 +59,17 @@ def janus():
                           ("midca.planners", "ground.pl")):
         path = files(package) / name
         janus_swi.query_once("use_module(F)", {"F": str(path)})
+    janus_swi.query_once("retractall(midca_kb:kb_root(_)), assertz(midca_kb:kb_root(D))",
+                         {"D": str(files("midca.kb"))})
     return janus_swi
+
+
+def once(query: str, **inputs) -> dict:
+    """The bindings of the first answer of `query`; a query that fails is a bug in midca."""
+    r = janus().query_once(query, inputs)
+    if r.get("truth") is not True:
+        raise RuntimeError(f"internal error: the Prolog query {query!r} failed")
+    return r
 
 
 def version() -> str:

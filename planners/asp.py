@@ -33,9 +33,8 @@ def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Li
     """A shortest plan for `goal` from `state`, within the limits."""
     state = frozenset(state)
     domain.set_state(state, goal)          # checks the goal's atoms against the domain
-    r = prolog.janus().query_once(
-        "ground_actions(M, _R), (_R = actions(As) -> E = [] ; _R = error(E), As = [])",
-        {"M": domain.module})
+    r = prolog.once("ground_actions(M, _R), (_R = actions(As) -> E = [] ; _R = error(E), As = [])",
+                    M=domain.module)
     if r["E"]:
         return Impasse(str(r["E"]))
     atom, act = _Numbering(), _Numbering()

@@ -33,26 +33,26 @@ htn_plan(M, Tasks, Options, Result) :-
     in_worker(plan(M, Tasks, Options, Result)).
 
 plan(M, Tasks0, Options, Result) :-
-    maplist(as_term, Tasks0, Tasks),
     option(max_nodes(MaxNodes), Options, 1000000),
     option(max_seconds(MaxSeconds), Options, 60),
     get_time(T0),
     Deadline is T0 + MaxSeconds,
     Search = search(0, MaxNodes, Deadline, none),
-    catch(( seek(Tasks, M, Search, 0, Plan, 0, Cost)
-          ->  maplist(term_text, Plan, Texts),
-              Result0 = _{status:plan, actions:Texts, cost:Cost}
-          ;   arg(4, Search, Failure),
-              failure_text(Failure, Reason),
-              Result0 = _{status:impasse, reason:Reason}
-          ),
+    catch(( maplist(as_term, Tasks0, Tasks),
+            (   seek(Tasks, M, Search, 0, Plan, 0, Cost)
+            ->  maplist(term_text, Plan, Texts),
+                Result0 = _{status:plan, actions:Texts, cost:Cost}
+            ;   arg(4, Search, Failure),
+                failure_text(Failure, Reason),
+                Result0 = _{status:impasse, reason:Reason}
+            ) ),
           Error,
           error_result(Error, Result0)),
     arg(1, Search, Nodes),
     Result = Result0.put(nodes, Nodes).
 
-as_term(T, T) :- \+ string(T), !.
-as_term(S, T) :- term_string(T, S).
+as_term(Text, T) :-                      % tasks come from Python as text
+    (   ( atom(Text) ; string(Text) ) -> term_string(T, Text) ; T = Text ).
 
 error_result(Error, _{status:impasse, reason:Reason}) :-
     error_reason(Error, Reason).
@@ -63,6 +63,9 @@ error_reason(midca_limit(What, N), Reason) :-
 error_reason(error(resource_error(R), _), Reason) :-
     !,
     format(string(Reason), "out of resources: ~w", [R]).
+error_reason(error(syntax_error(What), _), Reason) :-
+    !,
+    format(string(Reason), "a task cannot be read: syntax error: ~w", [What]).
 error_reason(Error, Reason) :-
     message_to_codes(Error, Text),
     format(string(Reason), "a precondition raised an error: ~s", [Text]).

@@ -15,9 +15,8 @@ def plan(domain: Domain, state: Iterable[str], goal_or_tasks, limits: Limits) ->
     domain.set_state(state, goal)
     query = ("htn_plan(M, Ts, [max_nodes(N), max_seconds(S)], R)" if tasks else
              "maplist(term_string, _G, Gs), htn_plan(M, [achieve(_G)], [max_nodes(N), max_seconds(S)], R)")
-    r = prolog.janus().query_once(query, {
-        "M": domain.module, "Ts": list(goal_or_tasks), "Gs": list(goal),
-        "N": limits.max_nodes, "S": limits.max_seconds})["R"]
+    r = prolog.once(query, M=domain.module, Ts=list(goal_or_tasks), Gs=list(goal),
+                    N=limits.max_nodes, S=limits.max_seconds)["R"]
     stats = {"nodes": r["nodes"]}
     if r["status"] == "plan":
         return Plan(tuple(r["actions"]), r["cost"], stats=stats)

@@ -12,4 +12,4 @@ method(catch(P), search,
        [free(P), location(L), \+ searched(P, L)],
        [searchfor(P, L), catch(P)]).
 
-:- include('../blocksworld/methods.pl').
+:- include(kb('domains/blocksworld/methods.pl')).

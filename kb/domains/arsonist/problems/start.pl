@@ -5,8 +5,8 @@ init([ block(a), block(b), block(c), pyramid(d),
        ontable(a), on(b, a), on(d, b), ontable(c),
        clear(d), clear(c), handempty,
        arsonist(arsonist),
-       location(garage), location(shed), location(barn), location(cellar),
-       free(arsonist), hides(arsonist, cellar)
+       location(attic), location(barn), location(cellar), location(shed),
+       free(arsonist), hides(arsonist, shed)
      ]).
 
 goal([on(c, b)]).

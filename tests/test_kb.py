@@ -1,0 +1,130 @@
+"""The knowledge-base layer: loading domains into modules of their own, errors at file:line."""
+from __future__ import annotations
+
+import pytest
+
+from midca.domain import Domain, Problem, KbError, domains_root
+from midca.planners import plan, validate
+
+from conftest import line_of
+
+
+def test_two_domains_load_side_by_side(blocksworld, arsonist):
+    assert blocksworld.module != arsonist.module
+    # The arsonist's stack/2 needs block(Y); the blocks world's does not know block typing there.
+    assert "putoutfire/1" in arsonist.describe()["operators"]
+    assert "putoutfire/1" not in blocksworld.describe()["operators"]
+
+
+def test_domain_vocabulary_is_described(blocksworld):
+    d = blocksworld.describe()
+    assert d["operators"] == ["pickup/1", "putdown/1", "stack/2", "unstack/2"]
+    assert {"on/2", "ontable/1", "clear/1", "holding/1", "handempty/0", "block/1"} <= set(d["predicates"])
+    assert "achieve/1" in d["tasks"] and "move/2" in d["tasks"]
+
+
+def test_reload_after_an_edit_takes_the_new_operator(domain_copy):
+    folder = domain_copy("blocksworld")
+    d = Domain.load(folder)
+    state = Problem.load(folder / "problems" / "sussman.pl").init
+    assert validate(d, state, ["pickup(b)"]).transition.ok
+    text = (folder / "domain.pl").read_text()
+    (folder / "domain.pl").write_text(text.replace("[clear(X), ontable(X), handempty],\n         [clear",
+                                                   "[clear(X), ontable(X), handempty, fail],\n         [clear"))
+    d2 = d.reload()
+    t = validate(d2, state, ["pickup(b)"]).transition
+    assert not t.ok and "precondition fail does not hold" in t.reason
+
+
+def test_prolog_syntax_error_names_file_and_line(domain_copy):
+    folder = domain_copy("blocksworld")
+    path = folder / "domain.pl"
+    path.write_text(path.read_text().replace("operator(putdown(X),", "operator(putdown(X),,"))
+    with pytest.raises(KbError) as e:
+        Domain.load(folder)
+    line = line_of(path, r"^operator\(putdown")
+    assert any(f.file == str(path) and f.line == line and "syntax error" in f.message
+               for f in e.value.findings), e.value.findings
+    assert f"domain.pl:{line}: syntax error" in str(e.value)
+
+
+def test_asp_syntax_error_names_file_and_line(domain_copy):
+    folder = domain_copy("arsonist")
+    lp = folder / "explain.lp"
+    lp.write_text("% patterns\nfire(X) :- burning(X).\nbad(X :- p(X).\n")
+    with pytest.raises(KbError) as e:
+        Domain.load(folder)
+    assert [(f.file, f.line) for f in e.value.findings] == [(str(lp), 3)]
+    assert "syntax error" in e.value.findings[0].message
+
+
+def test_unsafe_asp_rule_is_an_error(domain_copy):
+    folder = domain_copy("arsonist")
+    lp = folder / "explain.lp"
+    lp.write_text("p(1).\n\nq(X) :- not p(X).\n")
+    findings = Domain.load(folder, strict=False).errors
+    assert [(f.line, "unsafe" in f.message) for f in findings] == [(3, True)]
+
+
+def test_call_to_undefined_predicate_is_reported(domain_copy):
+    folder = domain_copy("blocksworld")
+    path = folder / "methods.pl"
+    path.write_text(path.read_text().replace("    (   on(X, Y) -> Where = Y", "    (   onn(X, Y) -> Where = Y"))
+    with pytest.raises(KbError) as e:
+        Domain.load(folder)
+    line = line_of(path, r"^position\(X, Where\)")
+    assert [(f.line, f.message) for f in e.value.findings] == [
+        (line, "rule position/2: call to undefined predicate onn/2")]
+
+
+def test_malformed_operator_is_reported(domain_copy):
+    folder = domain_copy("blocksworld")
+    path = folder / "domain.pl"
+    path.write_text(path.read_text() + "\noperator(wave(X), holding(X), [], []).\n")
+    with pytest.raises(KbError) as e:
+        Domain.load(folder)
+    line = line_of(path, r"^operator\(wave")
+    assert any(f.line == line and "malformed operator wave(" in f.message
+               and "preconditions (2nd argument) must be a list" in f.message
+               for f in e.value.findings)
+
+
+def test_bad_state_atoms_are_refused_with_the_known_predicates(blocksworld):
+    with pytest.raises(KbError) as e:
+        blocksworld.set_state(["ontable(a)", "ontabel(b)", "on(a,X)", "on(a,"])
+    text = str(e.value)
+    assert "ontabel(b): unknown predicate ontabel/1 (declared: block/1, clear/1" in text
+    assert "on(a,X)" in text and "not ground" in text
+    assert "bad atom on(a,: cannot be read" in text
+
+
+def test_problem_file_is_read_with_init_and_goal():
+    p = Problem.load(domains_root() / "arsonist" / "problems" / "start.pl")
+    assert {"on(b,a)", "on(d,b)", "ontable(a)", "ontable(c)", "handempty"} <= p.init
+    assert p.goal == ("on(c,b)",) and p.tasks == ()
+
+
+def test_problem_file_errors_name_the_line(tmp_path):
+    f = tmp_path / "p.pl"
+    f.write_text("init([ontable(a)]).\n\ngoal([on(a, b)).\n")
+    with pytest.raises(KbError) as e:
+        Problem.load(f)
+    assert [(x.line, "syntax error" in x.message) for x in e.value.findings] == [(3, True)]
+
+
+def test_gamma_applies_operators_and_names_the_failing_precondition(blocksworld):
+    state = ["block(a)", "block(b)", "ontable(a)", "ontable(b)", "clear(a)", "clear(b)", "handempty"]
+    t = blocksworld.apply(state, ["pickup(a)", "stack(a,b)"])
+    assert t.ok and {"on(a,b)", "clear(a)", "handempty", "ontable(b)"} <= t.state
+    assert "clear(b)" not in t.state and "ontable(a)" not in t.state
+    bad = blocksworld.apply(state, ["pickup(a)", "pickup(b)"])
+    assert (bad.ok, bad.failed_step, bad.failed_action) == (False, 2, "pickup(b)")
+    assert bad.reason == "precondition handempty does not hold"
+    assert "holding(a)" in bad.state        # the state before the failing step
+    unknown = blocksworld.apply(state, ["jump(a)"])
+    assert not unknown.ok and "no operator jump(a) (operators: pickup/1, putdown/1, stack/2, unstack/2)" in unknown.reason
+
+
+def test_include_reads_a_file_relative_to_the_including_one(arsonist):
+    # The arsonist domain includes the blocks world's tower methods.
+    assert "move_blocks/3" in arsonist.describe()["tasks"]

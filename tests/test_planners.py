@@ -1,0 +1,162 @@
+"""Both planners: plans checked by simulating them (γ), shortest plans, impasses with reasons."""
+from __future__ import annotations
+
+import time
+
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from midca.domain import Domain, Problem, domains_root
+from midca.planners import Impasse, Limits, Plan, Tasks, plan, validate
+
+from conftest import random_problem
+
+START = domains_root() / "arsonist" / "problems" / "start.pl"
+TOWER_PLANS = [
+    (["on(c,b)"], ["unstack(d,b)", "putdown(d)", "pickup(c)", "stack(c,b)"]),
+    (["on(d,c)"], ["pickup(d)", "stack(d,c)"]),
+    (["on(d,b)"], ["unstack(d,c)", "putdown(d)", "unstack(c,b)", "putdown(c)", "pickup(d)", "stack(d,b)"]),
+]
+
+
+def checked(domain, state, goal, result):
+    """The plan, after checking that it is executable and achieves the goal."""
+    assert isinstance(result, Plan), result
+    v = validate(domain, state, result.actions, goal)
+    assert v.ok, v.reason
+    return v.transition.state
+
+
+@pytest.mark.parametrize("planner", ["htn", "asp"])
+def test_arsonist_tower_goals_give_the_reference_plans(arsonist, planner):
+    state = Problem.load(START).init
+    for goal, expected in TOWER_PLANS:
+        result = plan(arsonist, state, goal, planner=planner)
+        assert list(result.actions) == expected
+        state = checked(arsonist, state, goal, result)
+    assert {"ontable(a)", "on(b,a)", "on(d,b)", "ontable(c)"} <= state
+
+
+@settings(max_examples=25, deadline=None)
+@given(blocks=st.integers(1, 60), seed=st.integers(0, 10**6))
+def test_htn_plans_for_random_problems_are_valid(blocksworld, blocks, seed):
+    init, goal = random_problem(blocksworld, blocks, seed)
+    result = plan(blocksworld, init, goal)
+    checked(blocksworld, init, goal, result)
+    assert len(result) <= 4 * blocks          # at most 2 moves a block, 2 actions a move
+
+
+@settings(max_examples=8, deadline=None)
+@given(blocks=st.integers(1, 5), seed=st.integers(0, 10**6))
+def test_asp_plans_are_valid_and_never_longer_than_htn(blocksworld, blocks, seed):
+    init, goal = random_problem(blocksworld, blocks, seed)
+    asp = plan(blocksworld, init, goal, planner="asp")
+    htn = plan(blocksworld, init, goal)
+    checked(blocksworld, init, goal, asp)
+    assert len(asp) <= len(htn)               # ASP plans are shortest
+
+
+def test_asp_plan_is_shortest_on_the_sussman_anomaly(blocksworld):
+    p = Problem.load(domains_root() / "blocksworld" / "problems" / "sussman.pl")
+    result = plan(blocksworld, p.init, p.goal, planner="asp")
+    checked(blocksworld, p.init, p.goal, result)
+    assert len(result) == 6 and result.stats["horizon"] == 6
+
+
+def test_htn_plans_given_tasks(blocksworld):
+    p = Problem.load(domains_root() / "blocksworld" / "problems" / "tower_tasks.pl")
+    result = plan(blocksworld, p.init, Tasks(p.tasks))
+    assert list(result.actions) == ["pickup(b)", "stack(b,a)", "pickup(c)", "stack(c,b)"]
+    checked(blocksworld, p.init, ["on(b,a)", "on(c,b)"], result)
+
+
+def test_arsonist_is_searched_for_then_apprehended(arsonist):
+    state = Problem.load(START).init
+    result = plan(arsonist, state, Tasks(["catch(arsonist)"]))
+    assert list(result.actions) == ["searchfor(arsonist,attic)", "searchfor(arsonist,barn)",
+                                    "searchfor(arsonist,cellar)", "searchfor(arsonist,shed)",
+                                    "apprehend(arsonist)"]
+    assert "free(arsonist)" not in checked(arsonist, state, [], result)
+
+
+UNSOLVABLE = ["block(a)", "pyramid(d)", "ontable(a)", "ontable(d)", "clear(a)", "clear(d)", "handempty"]
+
+
+def test_unsolvable_goal_is_an_impasse_with_its_reason(arsonist):
+    # Nothing can be stacked on a pyramid.
+    htn = plan(arsonist, UNSOLVABLE, ["on(a,d)"])
+    assert isinstance(htn, Impasse)
+    assert htn.reason == "operator stack(a,d) is not applicable after 1 actions"
+    asp = plan(arsonist, UNSOLVABLE, ["on(a,d)"], planner="asp")
+    assert isinstance(asp, Impasse) and "on(a,d) can never hold" in asp.reason
+
+
+def test_asp_horizon_limit_is_an_impasse(blocksworld):
+    p = Problem.load(domains_root() / "blocksworld" / "problems" / "sussman.pl")
+    result = plan(blocksworld, p.init, p.goal, Limits(max_horizon=5), planner="asp")
+    assert isinstance(result, Impasse)
+    assert result.reason == "no plan of at most 5 steps (the horizon limit)"
+
+
+def test_asp_time_limit_is_an_impasse(blocksworld):
+    init, goal = random_problem(blocksworld, 14, 3)
+    started = time.monotonic()
+    result = plan(blocksworld, init, goal, Limits(max_seconds=0.5), planner="asp")
+    assert isinstance(result, Impasse) and "wall time" in result.reason
+    assert time.monotonic() - started < 5
+
+
+LOOPING = """
+operator(noop, [], [], []).
+method(forever, [], [noop, forever]).
+method(deep, [], [deep]).
+method(stuck(X), [ontable(X)], [pickup(X)]).
+"""
+
+
+@pytest.fixture
+def looping(domain_copy):
+    folder = domain_copy("blocksworld")
+    (folder / "loops.pl").write_text(LOOPING)
+    return Domain.load(folder)
+
+
+def test_node_limit_stops_a_method_that_never_ends(looping):
+    result = plan(looping, ["handempty"], Tasks(["forever"]), Limits(max_nodes=5000))
+    assert isinstance(result, Impasse)
+    assert result.reason == "search limit reached: search nodes (5000)"
+
+
+def test_time_limit_stops_a_method_that_never_ends(looping):
+    started = time.monotonic()
+    result = plan(looping, ["handempty"], Tasks(["deep"]), Limits(max_seconds=0.3, max_nodes=10**9))
+    assert isinstance(result, Impasse) and result.reason.startswith("search limit reached: wall time")
+    assert time.monotonic() - started < 3
+
+
+def test_no_applicable_method_names_the_task(looping):
+    result = plan(looping, ["handempty", "block(a)", "on(a,a)"], Tasks(["stuck(a)"]))
+    assert isinstance(result, Impasse)
+    assert result.reason == "no applicable method for task stuck(a) after 0 actions"
+
+
+def test_unknown_task_is_an_impasse(blocksworld):
+    result = plan(blocksworld, ["handempty"], Tasks(["fly(a)"]))
+    assert result.reason == "unknown task fly/1: no operator or method defines it"
+
+
+def test_operator_costs_add_up(domain_copy):
+    folder = domain_copy("blocksworld")
+    (folder / "costs.pl").write_text("cost(stack(_, _), 3).\ncost(unstack(_, _), 2).\n")
+    d = Domain.load(folder)
+    p = Problem.load(folder / "problems" / "sussman.pl")
+    result = plan(d, p.init, p.goal)
+    # unstack, putdown, pickup, stack, pickup, stack
+    assert result.cost == 2 + 1 + 1 + 3 + 1 + 3
+
+
+def test_a_goal_that_already_holds_needs_no_actions(blocksworld):
+    state = ["block(a)", "ontable(a)", "clear(a)", "handempty"]
+    for planner in ("htn", "asp"):
+        result = plan(blocksworld, state, ["ontable(a)"], planner=planner)
+        assert isinstance(result, Plan) and len(result) == 0
