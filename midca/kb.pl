@@ -492,11 +492,12 @@ malformed_operator(H, Pre, Del, Add, Why) :-
 unbound_effects(H, Pre, Del, Add, Vs, File, Line) :-
     term_variables(H-Pre, Bound),
     term_variables(Del-Add, InEffects),
+    owner(operator, H, Owner),
     forall(( member(V, InEffects), \+ ( member(B, Bound), B == V ) ),
            ( var_name(V, Vs, Name),
              note(error, File, Line,
-                  "operator ~w: variable ~w in its effects is bound by neither its head nor its preconditions",
-                  [H, Name]) )).
+                  "~w: variable ~w in its effects is bound by neither its head nor its preconditions",
+                  [Owner, Name]) )).
 
 var_name(V, Vs, Name) :-
     (   member(Name=V0, Vs), V0 == V -> true ; Name = '_' ).
@@ -571,26 +572,26 @@ branches_goal([b(T, Pre, S, _, _)|Bs], Task, Subs, (((Task = T, PreGoal) *-> Sub
 %   operator or method defines.
 
 lint(M) :-
-    forall(src(M, C, File, Line, _), ignore(lint_clause(M, C, File, Line))).
+    forall(src(M, C, File, Line, Vs), ignore(lint_clause(M, C, File, Line, Vs))).
 
-lint_clause(M, C, File, Line) :-
+lint_clause(M, C, File, Line, Vs) :-
     action_clause(C, Kind, H, Pre, Del, Add),
     !,
     owner(Kind, H, Owner),
     (   is_list(Pre) -> forall(member(L, Pre), check_goal(M, L, File, Line, Owner)) ; true ),
     forall(( is_list(Del), member(E, Del) ; is_list(Add), member(E, Add) ),
-           check_effect(M, E, File, Line, Owner)).
-lint_clause(M, C, File, Line) :-
+           check_effect(M, E, Vs, File, Line, Owner)).
+lint_clause(M, C, File, Line, _) :-
     method_clause(C, T, _, Pre, Subs),
     !,
     owner('method for', T, Owner),
     (   is_list(Pre) -> forall(member(L, Pre), check_goal(M, L, File, Line, Owner)) ; true ),
     (   is_list(Subs) -> forall(member(S, Subs), check_subtask(M, S, File, Line, Owner)) ; true ).
-lint_clause(M, (H :- Body), File, Line) :-
+lint_clause(M, (H :- Body), File, Line, _) :-
     !,
     owner(rule, H, Owner),
     check_goal(M, Body, File, Line, Owner).
-lint_clause(_, _, _, _).
+lint_clause(_, _, _, _, _).
 
 action_clause(operator(H, P, D, A), operator, H, P, D, A).
 action_clause(event(H, P, D, A), event, H, P, D, A).
@@ -601,11 +602,12 @@ owner(Kind, H, Owner) :-
     ;   format(string(Owner), "~w ~q", [Kind, H])
     ).
 
-check_effect(M, E, File, Line, Owner) :-
+check_effect(M, E, Vs, File, Line, Owner) :-
     (   callable(E), functor(E, N, A), \+ fluent(M, N/A)
     ->  known_predicates(M, Known),
-        note(error, File, Line, "~w: effect ~q is not a declared predicate (declared: ~w)",
-             [Owner, E, Known])
+        with_output_to(string(ET), write_term(E, [variable_names(Vs), quoted(true)])),
+        note(error, File, Line, "~w: effect ~w is not a declared predicate (declared: ~w)",
+             [Owner, ET, Known])
     ;   true
     ).
 

@@ -1,0 +1,151 @@
+"""The `midca` command as a user runs it: from any folder, with exit codes that mean something."""
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+
+import pytest
+
+from midca.domain import domains_root
+
+from conftest import MIDCA, line_of, midca
+
+SUSSMAN = str(domains_root() / "blocksworld" / "problems" / "sussman.pl")
+
+
+def test_version_and_help_name_every_verb_with_an_example(tmp_path):
+    r = midca("--version", cwd=tmp_path)
+    assert r.returncode == 0 and re.fullmatch(r"midca \d+\.\d+\.\d+\n", r.stdout)
+    top = midca("--help", cwd=tmp_path).stdout
+    for verb in ("run", "plan", "check", "gen", "doctor"):
+        assert verb in top
+        h = midca(verb, "--help", cwd=tmp_path)
+        assert h.returncode == 0 and f"midca {verb}" in h.stdout.split("examples:")[1], verb
+
+
+def test_run_plans_the_first_tower_goal_from_any_folder(tmp_path):
+    r = midca("run", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    steps = re.findall(r"^\s+\d+\s+(\S+)$", r.stdout, re.M)
+    assert steps == ["unstack(d,b)", "putdown(d)", "pickup(c)", "stack(c,b)"]
+    assert "checked by simulation" in r.stdout
+
+
+def test_plan_json_output(tmp_path):
+    r = midca("plan", "blocksworld", SUSSMAN, "--planner", "asp", "--json", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["status"] == "plan" and out["reason"] is None and out["valid"] is True
+    assert out["plan"] == ["unstack(c,a)", "putdown(c)", "pickup(b)", "stack(b,c)", "pickup(a)", "stack(a,b)"]
+    assert isinstance(out["seconds"], float) and out["seconds"] > 0
+
+
+def test_plan_impasse_exits_1_with_the_reason(tmp_path):
+    problem = tmp_path / "roof.pl"
+    problem.write_text("init([block(a), pyramid(d), ontable(a), ontable(d), clear(a), clear(d), handempty]).\n"
+                       "goal([on(a, d)]).\n")
+    r = midca("plan", "arsonist", str(problem), "--json", cwd=tmp_path)
+    assert r.returncode == 1
+    out = json.loads(r.stdout)
+    assert out["status"] == "impasse" and out["plan"] is None
+    assert out["reason"] == "operator stack(a,d) is not applicable after 1 actions"
+
+
+def test_bad_usage_exits_2_and_says_what_is_known(tmp_path):
+    r = midca("plan", "blockworld", SUSSMAN, cwd=tmp_path)
+    assert r.returncode == 2
+    assert r.stderr.strip() == "unknown domain 'blockworld': not a folder, and not one of arsonist, blocksworld"
+    assert "Traceback" not in r.stderr
+    r = midca("plan", "blocksworld", "nosuch.pl", cwd=tmp_path)
+    assert r.returncode == 2 and "no such problem file: nosuch.pl" in r.stderr
+    r = midca("plan", "blocksworld", SUSSMAN, "--planner", "pddl", cwd=tmp_path)
+    assert r.returncode == 2 and "invalid choice: 'pddl'" in r.stderr
+
+
+def test_bad_atom_in_a_problem_is_one_clear_line(tmp_path):
+    problem = tmp_path / "p.pl"
+    problem.write_text("init([ontable(a), handempty, flying(a)]).\ngoal([ontable(a)]).\n")
+    r = midca("plan", "blocksworld", str(problem), cwd=tmp_path)
+    assert r.returncode == 1 and "Traceback" not in r.stderr
+    assert "bad atom flying(a): unknown predicate flying/1 (declared: block/1," in r.stderr
+
+
+def test_check_finds_planted_errors_at_their_file_and_line(domain_copy, tmp_path):
+    folder = domain_copy("blocksworld")
+    domain, methods = folder / "domain.pl", folder / "methods.pl"
+    domain.write_text(domain.read_text()
+                      .replace("[ontable(X), clear(X), handempty]).",       # putdown: typo in an effect
+                               "[ontable(X), clear(X), handempty, clera(X)]).")
+                      .replace("[holding(X), clear(Y)]).",                 # unstack: unbound variable
+                               "[holding(X), clear(Z)]).")
+                      + "\noperator(drop(X), [holding(X)], [], [ontable(X)]\n")   # syntax error
+    methods.write_text(methods.read_text()
+                       .replace("[unstack(X, Y), putdown(X)]).", "[unstack(X, Y), put_down(X)]).")
+                       .replace("    (   on(X, Y) -> Where = Y", "    (   above(X, Y) -> Where = Y"))
+    r = midca("check", str(folder), cwd=tmp_path)
+    assert r.returncode == 1
+    found = r.stdout.splitlines()
+    d, m = "blocksworld/domain.pl", "blocksworld/methods.pl"      # shown relative to the folder it runs in
+    # A finding names the line where the clause starts (a syntax error: where it was found).
+    putdown, unstack = line_of(domain, r"^operator\(putdown"), line_of(domain, r"^operator\(unstack")
+    drop = line_of(domain, r"^operator\(drop")
+    position = line_of(methods, r"^position\(X, Where\)")
+    expected = [
+        f"{d}:{putdown}: operator putdown/1: effect clera(X) is not a declared predicate",
+        f"{d}:{unstack}: operator unstack/2: variable Z in its effects "
+        "is bound by neither its head nor its preconditions",
+        f"{d}:{drop}: syntax error: end of file",
+        f"{m}:{line_of(methods, r'^method[(]move[(]X, table')}: method for move/2: unknown task put_down/1",
+        f"{m}:{position}: rule position/2: call to undefined predicate above/2",
+    ]
+    for e in expected:
+        assert any(line.startswith(e) for line in found), (e, found)
+    assert len(found) == len(expected) and f"{len(expected)} errors" in r.stderr
+
+
+def test_check_of_a_clean_domain_exits_0(tmp_path):
+    for name in ("blocksworld", "arsonist"):
+        r = midca("check", str(domains_root() / name), cwd=tmp_path)
+        assert (r.returncode, r.stdout) == (0, ""), r.stdout
+        assert "clean" in r.stderr
+
+
+def test_gen_writes_a_problem_and_never_overwrites(tmp_path):
+    out = tmp_path / "bw.pl"
+    r = midca("gen", "blocksworld", "--blocks", "50", "--seed", "3", "-o", str(out), cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    first = out.read_text()
+    assert first.count("block(b") == 50 and "goal([" in first
+    again = midca("gen", "blocksworld", "--blocks", "50", "--seed", "3", cwd=tmp_path)
+    assert again.stdout == first                       # the same seed, the same problem
+    other = midca("gen", "blocksworld", "--blocks", "50", "--seed", "4", cwd=tmp_path)
+    assert other.stdout != first
+    refused = midca("gen", "blocksworld", "--blocks", "5", "-o", str(out), cwd=tmp_path)
+    assert refused.returncode == 2 and "exists" in refused.stderr
+    assert out.read_text() == first
+    plan = midca("plan", "blocksworld", str(out), "--json", cwd=tmp_path)
+    assert json.loads(plan.stdout)["valid"] is True
+
+
+def test_gen_without_a_generator_says_so(tmp_path):
+    r = midca("gen", "arsonist", "--blocks", "3", cwd=tmp_path)
+    assert r.returncode == 1
+    assert r.stderr.strip() == "domain arsonist has no generator: define generate(+Size, -Init, -Goal)"
+
+
+def test_doctor_reports_every_part(tmp_path):
+    r = midca("doctor", cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    for part in ("SWI-Prolog", "janus-swi", "clingo", "pybullet", "cyclonedds", "rclpy"):
+        assert part in r.stdout
+    assert re.search(r"SWI-Prolog\s+9\.(1\.1[2-9]|[2-9])", r.stdout)
+
+
+def test_doctor_says_how_to_fix_a_missing_prolog(tmp_path):
+    env_home = tmp_path / "nowhere"
+    r = subprocess.run([str(MIDCA), "doctor"], capture_output=True, text=True, cwd=tmp_path,
+                       env={**os.environ, "MIDCA_SWI_HOME": str(env_home)})
+    assert r.returncode == 1
+    assert re.search(r"SWI-Prolog\s+MISSING .*nowhere is missing; run scripts/setup.sh", r.stdout)
