@@ -1,15 +1,15 @@
-# The two commands of the README.  Each first sets up whatever is missing
-# (scripts/setup.sh: Debian packages, SWI-Prolog >= 9.1.12, .venv/).
+# Shortcuts for developers; the README's two commands are scripts/run and
+# scripts/test, which need no make on a fresh machine.
 .PHONY: run test setup bench clean
 
-run: setup
-	.venv/bin/midca run
+run:
+	scripts/run
 
-test: setup
-	.venv/bin/python -m pytest -q
+test:
+	scripts/test
 
 setup:
-	@scripts/setup.sh
+	scripts/setup.sh
 
 bench: setup
 	.venv/bin/python benchmarks/planner_blocks.py

@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from midca import __version__
-from midca.errors import KbError
+from midca.errors import KbError, shown_path
 from midca.prolog import PrologUnavailable
 
 
@@ -159,8 +159,9 @@ def cmd_check(args) -> int:
     for f in domain.findings:
         print(f)
     errors, warnings = len(domain.errors), len(domain.findings) - len(domain.errors)
-    summary = f"{domain.folder}: {errors} error{'s' * (errors != 1)}, {warnings} warning{'s' * (warnings != 1)}"
-    print(summary if domain.findings else f"{domain.folder}: clean", file=sys.stderr)
+    where = shown_path(str(domain.folder))
+    summary = f"{where}: {errors} error{'s' * (errors != 1)}, {warnings} warning{'s' * (warnings != 1)}"
+    print(summary if domain.findings else f"{where}: clean", file=sys.stderr)
     return 1 if errors else 0
 
 

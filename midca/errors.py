@@ -15,7 +15,7 @@ class Finding:
     severity: str = "error"
 
     def __str__(self) -> str:
-        where = _shown_path(self.file) + (f":{self.line}" if self.line else "")
+        where = shown_path(self.file) + (f":{self.line}" if self.line else "")
         tag = "" if self.severity == "error" else f"{self.severity}: "
         return f"{where}: {tag}{self.message}"
 
@@ -28,7 +28,7 @@ class KbError(Exception):
         super().__init__("\n".join(str(f).lstrip(": ") for f in self.findings))
 
 
-def _shown_path(path: str) -> str:
+def shown_path(path: str) -> str:
     try:
         rel = os.path.relpath(path)
         return rel if not rel.startswith("..") else path

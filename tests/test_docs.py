@@ -1,0 +1,43 @@
+"""The worked example of kb/README.md works as the page says."""
+from __future__ import annotations
+
+import json
+import re
+
+from conftest import ROOT, midca
+
+README = ROOT / "kb" / "README.md"
+
+
+def write_example(folder):
+    """Write every code block of kb/README.md that starts with `% file: PATH` under folder."""
+    written = []
+    for block in re.findall(r"```prolog\n(.*?)```", README.read_text(), re.S):
+        m = re.match(r"% file: (\S+)\n", block)
+        if m:
+            path = folder / m[1]
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(block)
+            written.append(path)
+    return written
+
+
+def test_courier_example_checks_clean_and_plans_as_documented(tmp_path):
+    assert len(write_example(tmp_path)) == 2
+    check = midca("check", "courier", cwd=tmp_path)
+    assert check.returncode == 0 and check.stderr.strip() == "courier: clean"
+    documented = re.findall(r"^\s+\d+\s+(\S+)$", README.read_text().split("$ midca plan courier")[1], re.M)
+    for planner in ("htn", "asp"):
+        r = midca("plan", "courier", "courier/problems/parcel.pl", "--planner", planner, "--json", cwd=tmp_path)
+        out = json.loads(r.stdout)
+        assert out["valid"] and out["plan"] == documented, planner
+
+
+def test_courier_typo_is_reported_as_documented(tmp_path):
+    write_example(tmp_path)
+    domain = tmp_path / "courier" / "domain.pl"
+    domain.write_text(domain.read_text().replace("[at_robot(To)]).", "[at_robto(To)])."))
+    r = midca("check", "courier", cwd=tmp_path)
+    assert r.returncode == 1
+    documented = re.search(r"^courier/domain\.pl:\d+: operator go/2: .*$", README.read_text(), re.M)[0]
+    assert r.stdout.strip() == documented
