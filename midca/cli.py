@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -57,12 +58,14 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("domain", help="a domain folder (or a name under kb/domains/)")
 
     gen = verb("gen", "write a random problem of a domain that has a generator (generate/3)",
-               ["midca gen blocksworld --blocks 1000 --seed 3 -o bw1000.pl"])
+               ["midca gen blocksworld --blocks 1000 --seed 3   # writes blocksworld-1000-s3.pl",
+                "midca gen blocksworld --blocks 20 -o - | less"])
     gen.add_argument("domain")
     gen.add_argument("--blocks", "--size", dest="size", type=int, required=True,
                      help="the problem's size (for the blocks world: the number of blocks)")
     gen.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    gen.add_argument("-o", "--output", help="write here instead of standard output")
+    gen.add_argument("-o", "--output",
+                     help="the file to write, - for standard output (default: DOMAIN-SIZE-sSEED.pl)")
     gen.add_argument("--force", action="store_true", help="overwrite an existing output file")
 
     verb("doctor", "check that every part midca needs is installed and works",
@@ -99,6 +102,12 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("midca: interrupted", file=sys.stderr)
         return 130
+    except Exception as e:             # a bug in midca: one line, the traceback on request
+        if os.environ.get("MIDCA_DEBUG"):
+            raise
+        print(f"midca {args.verb}: internal error: {e.__class__.__name__}: {e} "
+              "(set MIDCA_DEBUG=1 for the traceback)", file=sys.stderr)
+        return 1
 
 
 def _is_usage(e: KbError) -> bool:
@@ -169,7 +178,7 @@ def cmd_gen(args) -> int:
     from midca.domain import Domain
     if args.size < 1:
         raise UsageError("--blocks must be at least 1")
-    out = Path(args.output) if args.output else None
+    out = None if args.output == "-" else Path(args.output or f"{args.domain}-{args.size}-s{args.seed}.pl")
     if out and out.exists() and not args.force:
         raise UsageError(f"{out} exists; not overwriting it (use --force)")
     domain = Domain.load(args.domain)

@@ -13,7 +13,8 @@
             change/3,             % +Module, +Deletes, +Adds
             fluent/2,             % ?Module, ?Name/Arity
             term_text/2,          % ?Term, ?Text
-            in_worker/1           % :Goal
+            in_worker/1,          % :Goal
+            message_text/2        % +Error, -Text
           ]).
 :- use_module(library(apply)).
 :- use_module(library(lists)).
@@ -134,15 +135,21 @@ syntax_note(File, E) :-
     message_text(E, Text),
     note(error, File, 0, "~w", [Text]).
 
+%!  message_text(+Error, -Text) is det.
+%
+%   Text is what SWI-Prolog would print for Error, on one line.
+
 message_text(E, Text) :-
-    catch(( message_to_codes(E, Codes), string_codes(Text, Codes) ), _, fail),
+    catch(( '$messages':translate_message(E, Lines, []),
+            with_output_to(string(S0), print_message_lines(current_output, '', Lines)),
+            split_string(S0, "", "\n ", [S1]),
+            split_string(S1, "\n", " ", Parts),
+            atomic_list_concat(Parts, ' ', A),
+            atom_string(A, Text) ),
+          _, fail),
     !.
 message_text(E, Text) :-
     term_string(E, Text).
-
-message_to_codes(E, Codes) :-
-    '$messages':translate_message(E, Lines, []),
-    with_output_to(codes(Codes), print_message_lines(current_output, '', Lines)).
 
 add_term((:- include(Rel)), M, File, Line, _, Seen) :-
     !,
@@ -403,7 +410,7 @@ kb_apply(M, State, Actions, Result) :-
 apply_steps([], _, M, _{ok:true, state:Final}) :-
     kb_state(M, Final).
 apply_steps([Text|As], I, M, Result) :-
-    (   to_term(Text, A, _), ground(A), M:'$op'(A, Del, Add)
+    (   to_term(Text, A, _), ground(A), catch(M:'$op'(A, Del, Add), _, fail)
     ->  change_det(M, Del, Add, _, _),
         I1 is I + 1,
         apply_steps(As, I1, M, Result)

@@ -5,6 +5,7 @@
 :- use_module(library(lists)).
 :- import(midca_kb:term_text/2).
 :- import(midca_kb:fluent/2).
+:- import(midca_kb:message_text/2).
 
 /** <module> Ground a domain's operators for the ASP planner
 
@@ -31,8 +32,14 @@ ground_actions(M, Result) :-
     catch(( closure(M, Changing, Actions0),
             maplist(action_dict, Actions0, Actions),
             Result = actions(Actions) ),
-          midca_ground_error(Msg),
-          Result = error(Msg)).
+          Error,
+          ground_error(Error, Result)).
+
+ground_error(midca_ground_error(Msg), error(Msg)) :- !.
+ground_error(Error, error(Msg)) :-
+    message_text(Error, Text),
+    format(string(Msg), "grounding the operators raised an error: ~w", [Text]).
+
 
 %   changing(+M, -PIs): predicates that some operator adds or deletes.
 

@@ -5,7 +5,8 @@
 :- use_module(library(option)).
 :- use_module(library(apply)).
 % midca_kb, loaded first by midca.prolog, holds the state.
-:- import(midca_kb:change/3), import(midca_kb:term_text/2), import(midca_kb:in_worker/1).
+:- import(midca_kb:change/3), import(midca_kb:term_text/2), import(midca_kb:in_worker/1),
+   import(midca_kb:message_text/2).
 
 /** <module> A SHOP2-style HTN planner over a domain module
 
@@ -67,13 +68,9 @@ error_reason(error(syntax_error(What), _), Reason) :-
     !,
     format(string(Reason), "a task cannot be read: syntax error: ~w", [What]).
 error_reason(Error, Reason) :-
-    message_to_codes(Error, Text),
-    format(string(Reason), "a precondition raised an error: ~s", [Text]).
+    message_text(Error, Text),
+    format(string(Reason), "a precondition raised an error: ~w", [Text]).
 
-message_to_codes(E, Codes) :-
-    catch(( '$messages':translate_message(E, Lines, []),
-            with_output_to(codes(Codes), print_message_lines(current_output, '', Lines)) ),
-          _, format(codes(Codes), "~q", [E])).
 
 %   seek(+Tasks, +M, +Search, +Depth, -Plan, +Cost0, -Cost)
 

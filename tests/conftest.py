@@ -44,6 +44,15 @@ def domain_copy(tmp_path):
     return copy
 
 
+def edit(path: Path, *replacements: tuple[str, str]) -> None:
+    """Replace text in a file; each old text must be there, so that no edit silently misses."""
+    text = path.read_text()
+    for old, new in replacements:
+        assert old in text, f"{old!r} is not in {path}"
+        text = text.replace(old, new)
+    path.write_text(text)
+
+
 def line_of(path: Path, pattern: str) -> int:
     """The 1-based line of the first line of `path` matching `pattern`."""
     for i, line in enumerate(path.read_text().splitlines(), 1):

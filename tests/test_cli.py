@@ -10,7 +10,7 @@ import pytest
 
 from midca.domain import domains_root
 
-from conftest import MIDCA, line_of, midca
+from conftest import MIDCA, edit, line_of, midca
 
 SUSSMAN = str(domains_root() / "blocksworld" / "problems" / "sussman.pl")
 
@@ -75,15 +75,12 @@ def test_bad_atom_in_a_problem_is_one_clear_line(tmp_path):
 def test_check_finds_planted_errors_at_their_file_and_line(domain_copy, tmp_path):
     folder = domain_copy("blocksworld")
     domain, methods = folder / "domain.pl", folder / "methods.pl"
-    domain.write_text(domain.read_text()
-                      .replace("[ontable(X), clear(X), handempty]).",       # putdown: typo in an effect
-                               "[ontable(X), clear(X), handempty, clera(X)]).")
-                      .replace("[holding(X), clear(Y)]).",                 # unstack: unbound variable
-                               "[holding(X), clear(Z)]).")
-                      + "\noperator(drop(X), [holding(X)], [], [ontable(X)]\n")   # syntax error
-    methods.write_text(methods.read_text()
-                       .replace("[unstack(X, Y), putdown(X)]).", "[unstack(X, Y), put_down(X)]).")
-                       .replace("    (   on(X, Y) -> Where = Y", "    (   above(X, Y) -> Where = Y"))
+    edit(domain, ("[ontable(X), clear(X), handempty]).",            # putdown: typo in an effect
+                  "[ontable(X), clear(X), handempty, clera(X)])."),
+         ("[holding(X), clear(Y)]).", "[holding(X), clear(Z)]).")) # unstack: unbound variable
+    domain.write_text(domain.read_text() + "\noperator(drop(X), [holding(X)], [], [ontable(X)]\n")  # syntax
+    edit(methods, ("[unstack(X, Y), putdown(X)]).", "[unstack(X, Y), put_down(X)])."),
+         ("    (   on(X, Y) -> Where = Y", "    (   above(X, Y) -> Where = Y"))
     r = midca("check", str(folder), cwd=tmp_path)
     assert r.returncode == 1
     found = r.stdout.splitlines()
@@ -118,10 +115,10 @@ def test_gen_writes_a_problem_and_never_overwrites(tmp_path):
     assert r.returncode == 0, r.stderr
     first = out.read_text()
     assert first.count("block(b") == 50 and "goal([" in first
-    again = midca("gen", "blocksworld", "--blocks", "50", "--seed", "3", cwd=tmp_path)
+    again = midca("gen", "blocksworld", "--blocks", "50", "--seed", "3", "-o", "-", cwd=tmp_path)
     assert again.stdout == first                       # the same seed, the same problem
-    other = midca("gen", "blocksworld", "--blocks", "50", "--seed", "4", cwd=tmp_path)
-    assert other.stdout != first
+    default = midca("gen", "blocksworld", "--blocks", "50", "--seed", "4", cwd=tmp_path)
+    assert default.returncode == 0 and (tmp_path / "blocksworld-50-s4.pl").read_text() != first
     refused = midca("gen", "blocksworld", "--blocks", "5", "-o", str(out), cwd=tmp_path)
     assert refused.returncode == 2 and "exists" in refused.stderr
     assert out.read_text() == first

@@ -4,7 +4,7 @@ from __future__ import annotations
 import json
 import re
 
-from conftest import ROOT, midca
+from conftest import ROOT, edit, midca
 
 README = ROOT / "kb" / "README.md"
 
@@ -36,7 +36,7 @@ def test_courier_example_checks_clean_and_plans_as_documented(tmp_path):
 def test_courier_typo_is_reported_as_documented(tmp_path):
     write_example(tmp_path)
     domain = tmp_path / "courier" / "domain.pl"
-    domain.write_text(domain.read_text().replace("[at_robot(To)]).", "[at_robto(To)])."))
+    edit(domain, ("[at_robot(To)]).", "[at_robto(To)])."))
     r = midca("check", "courier", cwd=tmp_path)
     assert r.returncode == 1
     documented = re.search(r"^courier/domain\.pl:\d+: operator go/2: .*$", README.read_text(), re.M)[0]

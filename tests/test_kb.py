@@ -6,7 +6,7 @@ import pytest
 from midca.domain import Domain, Problem, KbError, domains_root
 from midca.planners import plan, validate
 
-from conftest import line_of
+from conftest import edit, line_of
 
 
 def test_two_domains_load_side_by_side(blocksworld, arsonist):
@@ -28,9 +28,8 @@ def test_reload_after_an_edit_takes_the_new_operator(domain_copy):
     d = Domain.load(folder)
     state = Problem.load(folder / "problems" / "sussman.pl").init
     assert validate(d, state, ["pickup(b)"]).transition.ok
-    text = (folder / "domain.pl").read_text()
-    (folder / "domain.pl").write_text(text.replace("[clear(X), ontable(X), handempty],\n         [clear",
-                                                   "[clear(X), ontable(X), handempty, fail],\n         [clear"))
+    edit(folder / "domain.pl", ("[clear(X), ontable(X), handempty],\n         [clear",
+                                "[clear(X), ontable(X), handempty, fail],\n         [clear"))
     d2 = d.reload()
     t = validate(d2, state, ["pickup(b)"]).transition
     assert not t.ok and "precondition fail does not hold" in t.reason
@@ -39,7 +38,7 @@ def test_reload_after_an_edit_takes_the_new_operator(domain_copy):
 def test_prolog_syntax_error_names_file_and_line(domain_copy):
     folder = domain_copy("blocksworld")
     path = folder / "domain.pl"
-    path.write_text(path.read_text().replace("operator(putdown(X),", "operator(putdown(X),,"))
+    edit(path, ("operator(putdown(X),", "operator(putdown(X),,"))
     with pytest.raises(KbError) as e:
         Domain.load(folder)
     line = line_of(path, r"^operator\(putdown")
@@ -69,7 +68,7 @@ def test_unsafe_asp_rule_is_an_error(domain_copy):
 def test_call_to_undefined_predicate_is_reported(domain_copy):
     folder = domain_copy("blocksworld")
     path = folder / "methods.pl"
-    path.write_text(path.read_text().replace("    (   on(X, Y) -> Where = Y", "    (   onn(X, Y) -> Where = Y"))
+    edit(path, ("    (   on(X, Y) -> Where = Y", "    (   onn(X, Y) -> Where = Y"))
     with pytest.raises(KbError) as e:
         Domain.load(folder)
     line = line_of(path, r"^position\(X, Where\)")

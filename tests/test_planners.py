@@ -160,3 +160,53 @@ def test_a_goal_that_already_holds_needs_no_actions(blocksworld):
     for planner in ("htn", "asp"):
         result = plan(blocksworld, state, ["ontable(a)"], planner=planner)
         assert isinstance(result, Plan) and len(result) == 0
+        checked(blocksworld, state, ["ontable(a)"], result)
+
+
+COUNTER = """
+type(level).
+predicate(fuel(level)).
+level_above(N, M) :- M is N + 1.
+operator(refuel(N), [fuel(N), N < 3, level_above(N, M), level(M)], [fuel(N)], [fuel(M)]).
+method(fill, [fuel(3)], []).
+method(fill, [fuel(N)], [refuel(N), fill]).
+"""
+BOOM = """
+operator(boom(N), [fuel(N), X is N / 0, X > 1], [], []).
+method(explode, [fuel(N)], [boom(N)]).
+"""
+LEVELS = ["level(0)", "level(1)", "level(2)", "level(3)", "fuel(0)"]
+
+
+@pytest.fixture
+def counter(tmp_path):
+    (tmp_path / "counter").mkdir()
+    (tmp_path / "counter" / "domain.pl").write_text(COUNTER)
+    return Domain.load(tmp_path / "counter")
+
+
+def test_arithmetic_and_axioms_in_preconditions(counter):
+    expected = ["refuel(0)", "refuel(1)", "refuel(2)"]
+    assert list(plan(counter, LEVELS, Tasks(["fill"])).actions) == expected
+    asp = plan(counter, LEVELS, ["fuel(3)"], planner="asp")
+    assert list(asp.actions) == expected
+    checked(counter, LEVELS, ["fuel(3)"], asp)
+
+
+def test_a_precondition_that_raises_is_an_impasse_not_a_crash(counter):
+    (counter.folder / "boom.pl").write_text(BOOM)
+    counter = counter.reload()
+    htn = plan(counter, LEVELS, Tasks(["explode"]))
+    assert isinstance(htn, Impasse) and "raised an error" in htn.reason and "zero" in htn.reason
+    asp = plan(counter, LEVELS, ["fuel(9)"], planner="asp")
+    assert isinstance(asp, Impasse)
+    assert asp.reason == "grounding the operators raised an error: //2: Arithmetic: evaluation error: `zero_divisor'"
+    t = counter.apply(LEVELS, ["boom(0)"])
+    assert not t.ok and t.failed_step == 1
+
+
+def test_asp_plans_for_negated_goals(blocksworld):
+    p = Problem.load(domains_root() / "blocksworld" / "problems" / "sussman.pl")
+    result = plan(blocksworld, p.init, ["not(on(c,a))", "not(holding(c))"], planner="asp")
+    assert list(result.actions) == ["unstack(c,a)", "putdown(c)"]
+    checked(blocksworld, p.init, ["not(on(c,a))", "not(holding(c))"], result)

@@ -2,7 +2,9 @@
 
 The classical domain of Gupta and Nau: a single hand picks a block up from
 the table or unstacks it from another block, and puts it down on the table
-or stacks it on a clear block.  Problems name their blocks with block/1.
+or stacks it on a clear block.  Problems name their blocks with block/1:
+only a block can have something stacked on it, which lets a world that
+includes this one (the arsonist's) add pieces that cannot.
 */
 
 % --- types and predicates -----------------------------------------------
@@ -24,7 +26,7 @@ operator(putdown(X),
          [holding(X)],
          [ontable(X), clear(X), handempty]).
 operator(stack(X, Y),
-         [holding(X), clear(Y), X \== Y],
+         [holding(X), clear(Y), block(Y), X \== Y],
          [holding(X), clear(Y)],
          [on(X, Y), clear(X), handempty]).
 operator(unstack(X, Y),
