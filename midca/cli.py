@@ -152,6 +152,8 @@ def cmd_plan(args) -> int:
         print(f"{domain.name}: {'tasks ' + ', '.join(problem.tasks) if problem.tasks else 'goal ' + ', '.join(problem.goal)}")
         for i, a in enumerate(result.actions, 1):
             print(f"{i:4d}  {a}")
+        if valid.ok:
+            _draw(domain, problem.init, valid.transition.state)
         check = "checked by simulation" if valid.ok else f"INVALID: {valid.reason}"
         print(f"{len(result)} actions, cost {result.cost:g}, {args.planner} planner, "
               f"{result.seconds:.3f} s; {check}")
@@ -160,6 +162,18 @@ def cmd_plan(args) -> int:
     if valid is not None and not valid.ok:
         return 1
     return 0 if isinstance(result, Plan) else 1
+
+
+def _draw(domain, before, after, most: int = 40) -> None:
+    """Draw the state before and after as towers, when the domain can and the world is small."""
+    from midca.show import draw_towers, side_by_side
+    first, last = domain.towers(before), domain.towers(after)
+    if first is None or last is None or sum(map(len, first)) > most:
+        return
+    print()
+    for line in side_by_side(draw_towers(first), draw_towers(last)):
+        print("      " + line)
+    print()
 
 
 def cmd_check(args) -> int:

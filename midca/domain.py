@@ -111,6 +111,11 @@ class Domain:
             return Transition(True, frozenset(r["state"]))
         return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"])
 
+    def towers(self, state: Iterable[str]) -> list[list[str]] | None:
+        """The state as towers (bottom first), if the domain defines towers/1 to draw it."""
+        r = prolog.janus().query_once("kb_towers(M, S, T)", {"M": self.module, "S": list(state)})
+        return r["T"] if r["truth"] is True else None
+
     def unmet(self, state: Iterable[str], goal: Iterable[str]) -> list[str]:
         """The literals of `goal` that do not hold in `state`."""
         self.set_state(state)

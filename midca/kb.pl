@@ -9,6 +9,7 @@
             kb_goal_holds/3,      % +Module, +Goal, -Unmet
             kb_describe/2,        % +Module, -Summary
             kb_generate/4,        % +Module, +Size, +Seed, -Text
+            kb_towers/3,          % +Module, +State, -Towers
             holds_all/2,          % +Module, +Literals
             change/3,             % +Module, +Deletes, +Adds
             fluent/2,             % ?Module, ?Name/Arity
@@ -309,6 +310,17 @@ add_goal_atom(M, Text, Es0, Es) :-
         ;   assertz(M:goal(T)), Es0 = Es
         )
     ).
+
+%!  kb_towers(+Module, +State, -Towers) is semidet.
+%
+%   Towers (lists of texts, bottom first) that the domain's towers/1 draws
+%   State as; fails when the domain has no towers/1.
+
+kb_towers(M, State, Towers) :-
+    current_predicate(M:towers/1),
+    kb_set_state(M, State, _),
+    M:towers(Towers0),
+    maplist(maplist(term_text), Towers0, Towers).
 
 %!  term_text(?Term, ?Text) is det.
 %

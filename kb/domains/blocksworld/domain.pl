@@ -33,3 +33,13 @@ operator(unstack(X, Y),
          [on(X, Y), clear(X), handempty],
          [on(X, Y), clear(X), handempty],
          [holding(X), clear(Y)]).
+
+% --- display -------------------------------------------------------------
+
+%!  towers(-Towers) is det.
+%   The state as towers, each a list of pieces bottom first; midca draws it.
+towers(Towers) :-
+    findall(Tower, ( ontable(B), tower_from(B, Tower) ), Towers).
+
+tower_from(B, [B|Up]) :-
+    (   on(X, B) -> tower_from(X, Up) ; Up = [] ).
