@@ -86,12 +86,10 @@ class Domain:
 
     def generate(self, size: int, seed: int = 0) -> str:
         """A random problem file of the given size from the domain's generate/3."""
-        try:
-            return prolog.once("kb_generate(M, N, S, T)", M=self.module, N=size, S=seed)["T"]
-        except Exception as e:         # janus_swi.PrologError, whose import must wait for janus()
-            if "generate/3" in str(e):
-                raise KbError(f"domain {self.name} has no generator: define generate(+Size, -Init, -Goal)")
-            raise KbError(f"the generator of {self.name} failed: {e}")
+        r = prolog.once("kb_generate(M, N, S, R)", M=self.module, N=size, S=seed)["R"]
+        if "error" in r:
+            raise KbError(f"domain {self.name}: {r['error']}")
+        return r["text"]
 
     # -- state ---------------------------------------------------------------
     def set_state(self, state: Iterable[str], goal: Iterable[str] = ()) -> None:
@@ -114,6 +112,7 @@ class Domain:
     def towers(self, state: Iterable[str]) -> list[list[str]] | None:
         """The state as towers (bottom first), if the domain defines towers/1 to draw it."""
         r = prolog.janus().query_once("kb_towers(M, S, T)", {"M": self.module, "S": list(state)})
+        # (fails, rather than errs, for a domain without towers/1)
         return r["T"] if r["truth"] is True else None
 
     def unmet(self, state: Iterable[str], goal: Iterable[str]) -> list[str]:

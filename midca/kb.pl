@@ -8,9 +8,8 @@
             kb_apply/4,           % +Module, +State, +Actions, -Result
             kb_goal_holds/3,      % +Module, +Goal, -Unmet
             kb_describe/2,        % +Module, -Summary
-            kb_generate/4,        % +Module, +Size, +Seed, -Text
+            kb_generate/4,        % +Module, +Size, +Seed, -Result
             kb_towers/3,          % +Module, +State, -Towers
-            holds_all/2,          % +Module, +Literals
             change/3,             % +Module, +Deletes, +Adds
             fluent/2,             % ?Module, ?Name/Arity
             term_text/2,          % ?Term, ?Text
@@ -19,7 +18,6 @@
           ]).
 :- use_module(library(apply)).
 :- use_module(library(lists)).
-:- use_module(library(pairs)).
 :- use_module(library(terms)).
 :- use_module(library(yall)).
 
@@ -29,8 +27,8 @@ A domain is a folder of Prolog files written in the vocabulary of
 `kb/README.md` (types, predicates, operators, methods, axioms).  Each load
 reads the files term by term into a module of its own, so two domains live
 side by side and a reload never mixes old and new clauses.  What is wrong in
-a user's file is returned as a finding `finding(Severity, File, Line,
-Message)`, never printed and never thrown.
+a user's file is returned as a finding (a dict: severity, file, line,
+message), never printed and never thrown.
 
 The state of the world is held as dynamic facts of the domain's declared
 predicates inside its module: preconditions are then plain Prolog goals and
@@ -88,6 +86,8 @@ fresh_module(Name, M) :-
 
 kb_unload(M) :-
     retractall(src(M, _, _, _, _)),
+    % SWI-Prolog has no public predicate to delete a module; its temporary
+    % modules (in_temporary_module/3) are removed with this one.
     catch('$destroy_module'(M), _, true).
 
 note(Severity, File, Line, Format, Args) :-
@@ -331,16 +331,6 @@ term_text(T, S) :-
     ->  with_output_to(string(S), write_term(T, [quoted(true), spacing(standard)]))
     ;   term_string(T, S)
     ).
-
-%!  holds_all(+Module, +Literals) is nondet.
-%
-%   Every literal holds in Module's current state; `not(A)` is negation as
-%   failure.
-
-holds_all(_, []).
-holds_all(M, [L|Ls]) :-
-    M:L,
-    holds_all(M, Ls).
 
 %!  change(+Module, +Deletes, +Adds) is nondet.
 %
@@ -710,24 +700,31 @@ kb_describe(M, _{predicates:Ps, operators:Os, tasks:Ts}) :-
                  *            PROBLEMS          *
                  *******************************/
 
-%!  kb_generate(+Module, +Size, +Seed, -Text) is det.
+%!  kb_generate(+Module, +Size, +Seed, -Result) is det.
 %
-%   Text is a problem file drawn by the domain's generate(+Size, -Init,
-%   -Goal), with the random generator seeded by Seed.  Throws
-%   existence_error when the domain has no generator.
+%   Result is a dict: text, a problem file drawn by the domain's
+%   generate(+Size, -Init, -Goal) with the random generator seeded by Seed;
+%   or error, a text saying why there is none.
 
-kb_generate(M, Size, Seed, Text) :-
-    (   current_predicate(M:generate/3)
-    ->  true
-    ;   existence_error(generator, generate/3)
-    ),
-    set_random(seed(Seed)),
-    once(M:generate(Size, Init, Goal)),
+kb_generate(M, Size, Seed, Result) :-
+    (   \+ current_predicate(M:generate/3)
+    ->  Result = _{error:"no generator: define generate(+Size, -Init, -Goal)"}
+    ;   set_random(seed(Seed)),
+        catch(( once(M:generate(Size, Init, Goal)) -> Outcome = ok ; Outcome = failed ),
+              E, Outcome = raised(E)),
+        generated(Outcome, Size, Seed, Init, Goal, Result)
+    ).
+
+generated(ok, Size, Seed, Init, Goal, _{text:Text}) :-
     with_output_to(string(Text),
                    ( format("% A random problem of size ~w, seed ~w (written by midca gen).~n",
                             [Size, Seed]),
                      write_list(init, Init),
                      write_list(goal, Goal) )).
+generated(failed, _, _, _, _, _{error:"the generator failed"}).
+generated(raised(E), _, _, _, _, _{error:Msg}) :-
+    message_text(E, Text),
+    format(string(Msg), "the generator raised an error: ~w", [Text]).
 
 write_list(Name, Atoms) :-
     format("~w([ ", [Name]),
