@@ -151,10 +151,11 @@ def show(results) -> None:
         print(f"midca's time grows as blocks^{results['growth']:.2f} between the two largest sizes")
     if results["asp"]:
         print("\nASP planner (shortest plans), 3 problems a size")
-        print(f"{'blocks':>7} {'seed':>5} {'seconds':>9} {'length':>7} {'HTN length':>11}")
+        print(f"{'blocks':>7} {'seed':>5} {'seconds':>9} {'HTN length':>11}  shortest plan")
         for r in results["asp"]:
-            length = r["length"] if r["length"] is not None else f"none (horizon {r['horizon']})"
-            print(f"{r['blocks']:>7} {r['seed']:>5} {r['seconds']:>9.2f} {str(length):>7} {r['htn_length']:>11}")
+            found = (f"{r['length']} steps" if r["length"] is not None
+                     else f"none yet: no plan of up to {r['horizon'] - 1} steps")
+            print(f"{r['blocks']:>7} {r['seed']:>5} {r['seconds']:>9.2f} {r['htn_length']:>11}  {found}")
 
 
 def main(argv=None) -> int:
