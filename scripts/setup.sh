@@ -22,14 +22,18 @@ as_root() {
 }
 
 apt_updated=
+apt_log=$(mktemp); trap 'rm -f "$apt_log"' EXIT
+apt_get() {  # apt_get ARGS...: quiet unless it fails, then show what apt said
+    as_root env DEBIAN_FRONTEND=noninteractive apt-get -y -q "$@" >"$apt_log" 2>&1 \
+        || { tail -n 20 "$apt_log" >&2; return 1; }
+}
 apt_install() {  # apt_install PKG...: install from the system's own sources
     command -v apt-get >/dev/null || die "missing $*; this script knows Debian's apt-get only"
     say "installing Debian packages: $*"
-    if ! as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q "$@" >/dev/null; then
+    if ! apt_get install "$@" 2>/dev/null; then
         [ -n "$apt_updated" ] && die "apt-get install $* failed"
-        as_root apt-get update -q >/dev/null; apt_updated=1
-        as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q "$@" >/dev/null \
-            || die "apt-get install $* failed"
+        apt_get update || die "apt-get update failed"; apt_updated=1
+        apt_get install "$@" || die "apt-get install $* failed"
     fi
 }
 
@@ -107,7 +111,8 @@ swi_home=$("$swipl" --dump-runtime-variables | sed -n 's/^PLBASE="\(.*\)";$/\1/p
 
 # --- the virtual environment ----------------------------------------------
 if [ ! -x "$venv/bin/python" ]; then
-    "$python" -m venv "$venv" 2>/dev/null || { apt_install python3-venv; rm -rf "$venv"; "$python" -m venv "$venv"; }
+    "$python" -m venv "$venv" >/dev/null 2>&1 \
+        || { apt_install python3-venv; rm -rf "$venv"; "$python" -m venv "$venv"; }
 fi
 # Reinstall only when the dependencies or the SWI-Prolog in use changed.
 stamp=$venv/.midca-setup
