@@ -31,6 +31,11 @@ def test_run_plans_the_first_tower_goal_from_any_folder(tmp_path):
     steps = re.findall(r"^\s+\d+\s+(\S+)$", r.stdout, re.M)
     assert steps == ["unstack(d,b)", "putdown(d)", "pickup(c)", "stack(c,b)"]
     assert "checked by simulation" in r.stdout
+    picture = [line.strip() for line in r.stdout.splitlines() if "[" in line or "==" in line]
+    assert picture == ["[d]               [c]",          # before -> after
+                       "[b]               [b]",
+                       "[a]  [c]          [a]  [d]",
+                       "==========   ->   =========="]
 
 
 def test_plan_json_output(tmp_path):
