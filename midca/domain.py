@@ -24,15 +24,21 @@ def domains_root() -> Path:
     return Path(str(files("midca.kb"))) / "domains"
 
 
+META = "meta"   # the meta level's knowledge: kb/meta/, loaded like a domain
+
+
 def known_domains() -> list[str]:
-    return sorted(p.name for p in domains_root().iterdir() if p.is_dir() and not p.name.startswith(("_", ".")))
+    return sorted(p.name for p in domains_root().iterdir()
+                  if p.is_dir() and not p.name.startswith(("_", "."))) + [META]
 
 
 def resolve_domain(spec: str | os.PathLike) -> Path:
-    """A domain folder from a name under kb/domains/ or a path."""
+    """A domain folder from a name under kb/domains/ (or `meta`, for kb/meta/) or a path."""
     path = Path(spec)
     if path.is_dir():
         return path.resolve()
+    if str(spec) == META:
+        return domains_root().parent / META
     shipped = domains_root() / str(spec)
     if shipped.is_dir():
         return shipped
@@ -131,19 +137,27 @@ class Transition:
     reason: str = ""
 
 
+Discrepancy = tuple  # (expected literals, observed literals), each a tuple of texts
+
+
 @dataclass(frozen=True)
 class Problem:
-    """A problem file: an initial state and a goal (atoms) or HTN tasks."""
+    """A problem file: an initial state and a goal (atoms) or HTN tasks; or a history file
+    of earlier discrepancies, `discrepancy(Expected, Observed)` facts, oldest first."""
     file: Path
     init: State
     goal: tuple[str, ...] = ()
     tasks: tuple[str, ...] = ()
+    history: tuple[Discrepancy, ...] = ()
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> "Problem":
+    def load(cls, path: str | os.PathLike, need_init: bool = True) -> "Problem":
         p = Path(path)
         r = prolog.once("kb_read_problem(F, P)", F=str(p.resolve()))["P"]
         found = [f for f in _findings(r["findings"]) if f.severity == "error"]
+        if need_init and r["has_init"] != "true" and not found:
+            found.append(Finding(str(p), 0, "no init/1 fact: a problem needs its initial state"))
         if found:
             raise KbError(found)
-        return cls(p, frozenset(r["init"]), tuple(r["goal"]), tuple(r["tasks"]))
+        history = tuple((tuple(d["expected"]), tuple(d["observed"])) for d in r["history"])
+        return cls(p, frozenset(r["init"]), tuple(r["goal"]), tuple(r["tasks"]), history)

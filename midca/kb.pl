@@ -687,18 +687,22 @@ defined(M, G) :-
 
 %!  kb_describe(+Module, -Summary) is det.
 %
-%   Summary is a dict with the domain's predicates, operators and tasks.
+%   Summary is a dict with the domain's predicates, types, operators and
+%   compound tasks, each a sorted list of Name/Arity texts.
 
-kb_describe(M, _{predicates:Ps, operators:Os, tasks:Ts}) :-
+kb_describe(M, _{predicates:Ps, types:Ty, operators:Os, tasks:Ts}) :-
     findall(S, ( fluent(M, N/A), format(string(S), "~w/~w", [N, A]) ), Ps0), sort(Ps0, Ps),
+    findall(S, ( type_name(M, T), format(string(S), "~w/1", [T]) ), Ty0), sort(Ty0, Ty),
     findall(S, ( catch(M:operator(H, _, _, _), _, fail), functor(H, N, A),
                  format(string(S), "~w/~w", [N, A]) ), Os0), sort(Os0, Os),
     findall(S, ( clause(M:'$method'(T, _, _), _), functor(T, N, A),
                  format(string(S), "~w/~w", [N, A]) ), Ts0), sort(Ts0, Ts).
 
-                 /*******************************
-                 *            PROBLEMS          *
-                 *******************************/
+type_name(M, T) :-
+    (   current_predicate(M:type/1), M:type(T)
+    ;   current_predicate(M:type/2), M:type(T, _)
+    ),
+    atom(T).
 
 %!  kb_generate(+Module, +Size, +Seed, -Result) is det.
 %
@@ -734,9 +738,12 @@ write_list(Name, Atoms) :-
 %!  kb_read_problem(+File, -Problem) is det.
 %
 %   Read a problem file: a dict with keys init, goal and tasks (lists of
-%   texts; a missing one is []) and findings (as for kb_load/4).
+%   texts; a missing one is []), history (the discrepancy(Expected,
+%   Observed) facts in file order, as dicts), has_init and findings (as for
+%   kb_load/4).
 
-kb_read_problem(File, _{init:Init, goal:Goal, tasks:Tasks, findings:Findings}) :-
+kb_read_problem(File, _{init:Init, goal:Goal, tasks:Tasks, history:History,
+                         has_init:HasInit, findings:Findings}) :-
     retractall(finding_(_, _, _, _)),
     (   exists_file(File)
     ->  setup_call_cleanup(open(File, read, S), read_problem(S, File, Terms), close(S))
@@ -745,10 +752,8 @@ kb_read_problem(File, _{init:Init, goal:Goal, tasks:Tasks, findings:Findings}) :
     problem_part(init, Terms, Init),
     problem_part(goal, Terms, Goal),
     problem_part(tasks, Terms, Tasks),
-    (   Init == [], \+ memberchk(init-_, Terms)
-    ->  note(error, File, 0, "no init/1 fact: a problem needs its initial state", [])
-    ;   true
-    ),
+    findall(_{expected:E, observed:O}, member(discrepancy-[E, O], Terms), History),
+    ( memberchk(init-_, Terms) -> HasInit = true ; HasInit = false ),
     collect_findings(Findings).
 
 read_problem(S, File, Terms) :-
@@ -772,9 +777,18 @@ problem_fact(T, File, Line, Key, Texts) :-
         ->  maplist(term_text, List, Texts)
         ;   note(error, File, Line, "~w/1 must hold a list of ground atoms", [Key]), fail
         )
+    ;   T = discrepancy(Expected, Observed)
+    ->  (   is_list(Expected), is_list(Observed), ground(Expected-Observed)
+        ->  Key = discrepancy,
+            maplist(term_text, Expected, E), maplist(term_text, Observed, O),
+            Texts = [E, O]
+        ;   note(error, File, Line, "discrepancy/2 holds two lists of ground literals: expected, observed", []),
+            fail
+        )
     ;   T = (:- _)
     ->  fail
-    ;   note(warning, File, Line, "ignored: a problem file holds init/1, goal/1 and tasks/1", []),
+    ;   note(warning, File, Line,
+             "ignored: a problem file holds init/1, goal/1, tasks/1 and discrepancy/2", []),
         fail
     ).
 

@@ -1,9 +1,18 @@
 /** <module> Methods of the arsonist world
 
-Towers are built with the blocks world's methods (included below); the
-arsonist is caught by searching the hiding places in order until the one
-where they hide has been searched.
+A goal is achieved in the order of its urgency: first the arsonist is
+apprehended (no more fires), then the fires are put out, then the towers
+are built with the blocks world's methods (included below).  The arsonist is
+caught by searching the hiding places in order until the one where they
+hide has been searched.
 */
+
+method(achieve(Goal), arsonist_first,
+       [member(not(free(P)), Goal), free(P)],
+       [catch(P), achieve(Goal)]).
+method(achieve(Goal), fires_next,
+       [member(not(onfire(X)), Goal), onfire(X)],
+       [putoutfire(X), achieve(Goal)]).
 
 method(catch(P), search,
        [free(P), hides(P, L), searched(P, L)],

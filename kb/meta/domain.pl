@@ -1,0 +1,36 @@
+/** <module> The meta level's view of the object level
+
+The state of the meta level is made of trace facts about the object level's
+last phases (which planner is in use, whether Plan returned a plan, whether
+it ran out of time, whether a discrepancy was explained), and the
+hypotheses its explanations may assume about the object level's components.
+Its operators change the object level (the Control phase carries them out).
+*/
+
+% --- types and predicates -----------------------------------------------
+type(planner).
+
+predicate(in_use(planner)).            % the planner the Plan phase ran
+predicate(plan_found).                 % the last Plan phase returned a plan
+predicate(timed_out(planner)).         % ... or hit its time limit
+predicate(discrepancy_explained).      % the last discrepancy was explained
+predicate(flawed_behavior(planner)).   % a planner that fails where it should not
+predicate(too_slow(planner)).          % a planner too slow for the problems it gets
+predicate(missing_knowledge).          % the domain's patterns lack a cause
+
+% --- operators ------------------------------------------------------------
+operator(replace(Old, New),             % put another planner in the Plan phase
+         [in_use(Old), planner(New), New \== Old],
+         [in_use(Old), flawed_behavior(Old), too_slow(Old)],
+         [in_use(New)]).
+
+% --- methods ----------------------------------------------------------------
+method(achieve(Goal), repair,
+       [member(not(flawed_behavior(P)), Goal), flawed_behavior(P), in_use(P), planner(Q), Q \== P],
+       [replace(P, Q), achieve(Goal)]).
+method(achieve(Goal), repair,
+       [member(not(too_slow(P)), Goal), too_slow(P), in_use(P), planner(Q), Q \== P],
+       [replace(P, Q), achieve(Goal)]).
+method(achieve(Goal), repair,
+       [\+ ( member(G, Goal), \+ G )],
+       []).
