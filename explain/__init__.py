@@ -154,6 +154,8 @@ def _ground(domain: Domain, statics: frozenset) -> _Grounded:
         g.causes[a.symbol.arguments[0]] = a.symbol.arguments[1]
     for a in ctl.symbolic_atoms.by_signature("if", 2):
         g.antecedents.setdefault(a.symbol.arguments[0], []).append(a.symbol.arguments[1])
+    for sources in g.antecedents.values():
+        sources.sort(key=str)                    # a stable order to show them in
     for a in ctl.symbolic_atoms.by_signature("abducible", 2):
         g.costs[a.symbol.arguments[0]] = a.symbol.arguments[1].number
     for a in ctl.symbolic_atoms.by_signature("counter", 3):

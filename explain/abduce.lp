@@ -27,6 +27,7 @@ literal(A) :- if(_,A).
 literal(H) :- abducible(H,_).
 literal(L) :- requires(_,L).
 literal(L) :- observable(L).
+literal(F) :- literal(neg(F)).      % so that a known F can contradict a derived neg(F)
 #external known(L) : literal(L).
 #external obs(L) : literal(L).
 
