@@ -13,9 +13,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from importlib.resources import files
+from pathlib import Path
 from typing import Iterable, Sequence
 
 import clingo
+import clingo.ast
 
 from midca.asp import Messages
 from midca.domain import Domain
@@ -167,6 +169,29 @@ def _ground(domain: Domain, statics: frozenset) -> _Grounded:
     return g
 
 
+def forget(domain: Domain) -> None:
+    """Drop the programs grounded for a domain (after its files changed)."""
+    for key in [k for k in _CACHE if k[0] == domain.module]:
+        del _CACHE[key]
+
+
+def patterns(domain: Domain, kinds: Sequence[str]) -> list[tuple[str, str]]:
+    """(file:line, rule text) for each rule of the pattern files whose head is one of `kinds`."""
+    rows: list[tuple[str, str]] = []
+
+    def visit(stm):
+        if stm.ast_type != clingo.ast.ASTType.Rule:
+            return
+        atom = getattr(stm.head, "atom", None)
+        symbol = getattr(atom, "symbol", None)
+        if getattr(symbol, "name", None) in kinds:
+            where = f"{Path(stm.location.begin.filename).name}:{stm.location.begin.line}"
+            rows.append((where, str(stm).rstrip(".")))
+
+    clingo.ast.parse_files([str(f) for f in pattern_files(domain)], visit)
+    return rows
+
+
 def _types(domain: Domain) -> set[str]:
     return set(domain.describe()["types"])
 
@@ -174,7 +199,9 @@ def _types(domain: Domain) -> set[str]:
 def explain(domain: Domain, state: Iterable[str], expected: Iterable[str] = (),
             observed: Iterable[str] = (), history: Sequence[tuple] = (), limit: int = 5) -> Explanations:
     """Ranked explanations of the observed literals (and those of `history`, a sequence of
-    earlier (expected, observed) pairs), lowest cost first, then fewest hypotheses."""
+    earlier (expected, observed) pairs), lowest cost first, then fewest hypotheses.
+
+    `state` is what the agent believed before it observed; an observation overrides it."""
     types = _types(domain)
     statics, known = set(), set()
     for text in state:
@@ -184,6 +211,8 @@ def explain(domain: Domain, state: Iterable[str], expected: Iterable[str] = (),
     expected = [to_symbol(t) for t in expected] + [to_symbol(t) for e, _ in history for t in e]
     observations = [to_symbol(t) for _, o in history for t in o] + [to_symbol(t) for t in observed]
     observations = list(dict.fromkeys(observations))
+    # What is observed replaces what the state said before: a block seen not clear is not clear.
+    known -= {o.arguments[0] for o in observations if o.name == "neg"}
     g = _ground(domain, frozenset(statics))
     symptoms = {to_text(o): _symptom(g, o, expected) for o in observations}
     outside = [o for o in observations if o not in g.universe]

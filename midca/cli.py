@@ -29,6 +29,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="midca: a goal-reasoning agent with a metacognitive level, "
                     "over knowledge bases in SWI-Prolog and ASP.",
         epilog=_examples("midca run", "midca plan blocksworld problem.pl --planner asp",
+                         "midca explain arsonist --observe 'not(clear(c))'",
                          "midca check kb/domains/arsonist", "midca doctor"),
         formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action="version", version=f"midca {__version__}")
@@ -56,6 +57,24 @@ def build_parser() -> argparse.ArgumentParser:
                           "unbound effect variables, unsafe ASP rules",
                  ["midca check kb/domains/blocksworld", "midca check my_domain/"])
     check.add_argument("domain", help="a domain folder (or a name under kb/domains/)")
+
+    ex = verb("explain", "explain observations by abduction over the domain's explanation "
+                         "patterns, and give the goals the explanations call for",
+              ["midca explain arsonist --state kb/domains/arsonist/problems/start.pl "
+               "--expect 'clear(c)' --observe 'not(clear(c))'",
+               "midca explain meta --state kb/meta/problems/impasse.pl --observe 'not(plan_found)' --json",
+               "midca explain arsonist -i"])
+    ex.add_argument("domain", help="a domain name (or meta) or folder")
+    ex.add_argument("--state", help="a file whose init/1 is the state before the observations "
+                                    "(default: the domain's problems/start.pl, when there is one)")
+    ex.add_argument("--expect", nargs="+", default=[], metavar="ATOM", help="what was expected")
+    ex.add_argument("--observe", nargs="+", default=[], metavar="ATOM",
+                    help="what was observed (not(Atom) for a negation)")
+    ex.add_argument("--history", help="a file of earlier discrepancy(Expected, Observed) facts, oldest first")
+    ex.add_argument("--all", action="store_true", help="every explanation, not only the best three")
+    ex.add_argument("--json", action="store_true", help="print JSON for programs")
+    ex.add_argument("-i", "--interactive", action="store_true",
+                    help="an interactive shell (line editing, history, tab completion)")
 
     gen = verb("gen", "write a random problem of a domain that has a generator (generate/3)",
                ["midca gen blocksworld --blocks 1000 --seed 3   # writes blocksworld-1000-s3.pl",
@@ -188,6 +207,32 @@ def cmd_check(args) -> int:
     return 1 if errors else 0
 
 
+def cmd_explain(args) -> int:
+    from midca.domain import Domain, Problem, resolve_domain
+    from midca.explain import explain
+    from midca.explain.text import render
+    domain = Domain.load(args.domain)
+    state_file = args.state or (resolve_domain(args.domain) / "problems" / "start.pl")
+    if args.state and not Path(args.state).is_file():
+        raise UsageError(f"no such state file: {args.state}")
+    state = Problem.load(state_file).init if Path(state_file).is_file() else frozenset()
+    history = Problem.load(args.history, need_init=False).history if args.history else ()
+    bad = domain.bad_literals([*args.expect, *args.observe])
+    if bad:
+        raise UsageError("\n".join(bad))
+    if args.interactive:
+        from midca.shell import ExplainShell
+        return ExplainShell(domain, state, args.expect, args.observe, history).run()
+    if not args.observe and not history:
+        raise UsageError("nothing to explain: give --observe ATOM ... (or --history FILE, or -i)")
+    result = explain(domain, state, args.expect, args.observe, history, limit=1000 if args.all else 10)
+    if args.json:
+        print(json.dumps(result.as_dict()))
+    else:
+        print("\n".join(render(result, most=None if args.all else 3)))
+    return 0 if result else 1
+
+
 def cmd_gen(args) -> int:
     from midca.domain import Domain
     if args.size < 1:
@@ -218,8 +263,8 @@ def cmd_doctor(args) -> int:
     return 0 if ok else 1
 
 
-COMMANDS = {"run": cmd_run, "plan": cmd_plan, "check": cmd_check, "gen": cmd_gen,
-            "doctor": cmd_doctor}
+COMMANDS = {"run": cmd_run, "plan": cmd_plan, "check": cmd_check, "explain": cmd_explain,
+            "gen": cmd_gen, "doctor": cmd_doctor}
 
 if __name__ == "__main__":
     sys.exit(main())

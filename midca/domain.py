@@ -68,7 +68,8 @@ class Domain:
             raise KbError(f"{folder}: no Prolog files (*.pl): not a domain folder")
         r = prolog.once("kb_load(N, Fs, M, Found)", N=folder.name, Fs=pl_files)
         found = _findings(r["Found"])
-        found += asp.check_files(sorted(folder.glob("*.lp")))
+        patterns = sorted(folder.glob("*.lp"))
+        found += asp.check_files(patterns) + asp.lint_patterns(patterns)
         domain = cls(folder.name, folder, r["M"], sorted(found))
         if strict and domain.errors:
             prolog.once("kb_unload(M)", M=domain.module)
@@ -104,6 +105,11 @@ class Domain:
         bad += prolog.once("kb_set_goal(M, G, E)", M=self.module, G=list(goal))["E"]
         if bad:
             raise KbError([Finding("", 0, f"bad atom {text}: {why}") for text, why in bad])
+
+    def bad_literals(self, literals: Iterable[str]) -> list[str]:
+        """One line for each literal (atom or not(Atom)) that is no ground atom of a declared predicate."""
+        bad = prolog.once("kb_check_atoms(M, Ls, E)", M=self.module, Ls=list(literals))["E"]
+        return [f"bad atom {text}: {why}" for text, why in bad]
 
     def state(self) -> State:
         return frozenset(prolog.once("kb_state(M, S)", M=self.module)["S"])

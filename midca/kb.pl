@@ -3,6 +3,7 @@
             kb_unload/1,          % +Module
             kb_read_problem/2,    % +File, -Problem
             kb_set_state/3,       % +Module, +Atoms, -Errors
+            kb_check_atoms/3,     % +Module, +Literals, -Errors
             kb_state/2,           % +Module, -Atoms
             kb_set_goal/3,        % +Module, +Goal, -Errors
             kb_apply/4,           % +Module, +State, +Actions, -Result
@@ -234,6 +235,22 @@ kb_set_state(M, Atoms, Errors) :-
     state_terms(Atoms, M, Terms, Errors),
     sort(Terms, Sorted),
     forall(member(T, Sorted), assertz(M:T)).
+
+%!  kb_check_atoms(+Module, +Literals, -Errors) is det.
+%
+%   Errors lists, as Text-Reason, the literals (atoms, or not(Atom)) that
+%   are not ground atoms of a declared predicate; the state is untouched.
+
+kb_check_atoms(M, Literals, Errors) :-
+    findall(L-Why, ( member(L, Literals), literal_problem(M, L, Why) ), Errors).
+
+literal_problem(M, L, Why) :-
+    (   \+ to_term(L, _, _)
+    ->  once(to_term_error(L, Why))
+    ;   to_term(L, T, _),
+        ( T = not(A) -> true ; A = T ),
+        atom_problem(M, A, Why)
+    ).
 
 state_terms([], _, [], []).
 state_terms([Text|Xs], M, Ts, Es) :-

@@ -1,6 +1,8 @@
 """Explanation by abduction: Table 1 of the paper, ranking over cycles, meta-level symptoms."""
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from midca.domain import Domain, Problem, domains_root
@@ -92,9 +94,30 @@ def test_nothing_can_cause_it_no_explanation(arsonist):
     assert list(result) == [] and result.unexplained == ["holding(a)"]
 
 
-def test_an_observation_the_state_contradicts_is_unexplained(arsonist):
-    result = explain(arsonist, WORLD + ["clear(a)"], [], ["not(clear(a))", "not(clear(b))"])
-    assert list(result) == [] and result.unexplained == ["not(clear(a))"]
+def test_an_observation_overrides_what_the_state_said(arsonist):
+    # The start state has c clear; then c is seen not to be.
+    start = Problem.load(domains_root() / "arsonist" / "problems" / "start.pl").init
+    assert "clear(c)" in start
+    result = explain(arsonist, start, ["clear(c)"], ["not(clear(c))"])
+    assert [e.hypotheses[0][0] for e in result] == ["accident(c)", "at_work(arsonist)"]
+
+
+RAIN = """
+abducible(rain, 1).
+cause(rain_douses(X), neg(onfire(X))) :- block(X).
+if(rain_douses(X), rain) :- block(X).
+"""
+
+
+def test_an_explanation_may_contradict_no_observation(domain_copy):
+    folder = domain_copy("arsonist")
+    (folder / "rain.lp").write_text(RAIN)
+    d = Domain.load(folder)
+    # a is seen not burning, so no fire explains why it is not clear.
+    result = explain(d, WORLD, ["clear(a)"], ["not(clear(a))", "not(onfire(a))"])
+    assert list(result) == []
+    assert result.unexplained == ["not(clear(a))", "not(onfire(a))"]
+    assert [e.hypotheses for e in explain(d, WORLD, [], ["not(onfire(a))"])] == [(("rain", 1),)]
 
 
 def test_a_planner_that_ran_out_of_time_is_too_slow(meta):
@@ -133,3 +156,65 @@ def test_same_question_same_answer(arsonist):
     first = explain(arsonist, AT_LARGE, ["clear(a)"], ["not(clear(a))"], limit=10)
     again = explain(arsonist, AT_LARGE, ["clear(a)"], ["not(clear(a))"], limit=10)
     assert [e.as_dict() for e in first] == [e.as_dict() for e in again]
+
+
+# --- the command line ---------------------------------------------------------------
+
+from conftest import midca   # noqa: E402
+
+START = str(domains_root() / "arsonist" / "problems" / "start.pl")
+
+
+def test_explain_prints_ranked_trees_and_goals(tmp_path):
+    r = midca("explain", "arsonist", "--state", START, "--expect", "clear(c)",
+              "--observe", "not(clear(c))", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines()[:7] == [
+        "observed not(clear(c)): contradiction", "",
+        "1. cost 2: accident(c)",
+        "   not(clear(c))   by fire_blocks(c)",
+        "     onfire(c)   by accidental_fire(c)",
+        "       accident(c)   hypothesis, cost 2",
+        "   goal not(onfire(c))   priority 2, counters onfire(c)"]
+
+
+def test_explain_json_with_a_history(tmp_path):
+    history = tmp_path / "history.pl"
+    history.write_text("% earlier cycles, oldest first\n"
+                       "discrepancy([clear(a)], [not(clear(a))]).\n")
+    r = midca("explain", "arsonist", "--observe", "not(clear(c))", "--history", str(history),
+              "--json", cwd=tmp_path)
+    out = json.loads(r.stdout)
+    assert set(out) == {"explanations", "unexplained", "symptoms"}
+    best = out["explanations"][0]
+    assert best["hypotheses"] == ["at_work(arsonist)", "lit(arsonist,a)", "lit(arsonist,c)"]
+    assert best["cost"] == 3 and best["goals"][0]["goal"] == "not(free(arsonist))"
+    assert {"literal": "onfire(c)", "rule": "arson(arsonist,c)",
+            "from": ["at_work(arsonist)", "lit(arsonist,c)"]} in best["derivation"]
+
+
+def test_explain_with_nothing_to_cause_it_exits_1(tmp_path):
+    r = midca("explain", "arsonist", "--observe", "holding(a)", "--json", cwd=tmp_path)
+    assert r.returncode == 1
+    assert json.loads(r.stdout)["explanations"] == [] and json.loads(r.stdout)["unexplained"] == ["holding(a)"]
+
+
+def test_explain_bad_input_is_one_line(tmp_path):
+    r = midca("explain", "arsonist", "--observe", "not(clear(c)", cwd=tmp_path)
+    assert r.returncode == 2 and len(r.stderr.splitlines()) == 1 and "cannot be read" in r.stderr
+    r = midca("explain", "arsonist", cwd=tmp_path)
+    assert r.returncode == 2 and "nothing to explain" in r.stderr
+
+
+def test_check_lints_explanation_patterns(domain_copy, tmp_path):
+    folder = domain_copy("arsonist")
+    (folder / "extra.lp").write_text("abducible(meteor, 9).\n"
+                                     "symptom(crater, neg(flat(X))) :- block(X).\n"
+                                     "hit(X) :- not block(X).\n")
+    r = midca("check", str(folder), cwd=tmp_path)
+    lines = r.stdout.splitlines()
+    assert r.returncode == 1
+    assert "arsonist/extra.lp:1: warning: abducible meteor/0 is used by no rule (no if/2 has it as an antecedent)" in lines
+    assert ("arsonist/extra.lp:2: warning: no rule can explain an observation of neg(flat/1) "
+            "(no cause/2 has it as its effect)") in lines
+    assert any(line.startswith("arsonist/extra.lp:3: unsafe variables") for line in lines), lines

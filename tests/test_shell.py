@@ -1,0 +1,151 @@
+"""The explanation shell, driven line by line as a person would: through a pipe and a terminal."""
+from __future__ import annotations
+
+import os
+import pty
+import select
+import subprocess
+import time
+
+import pytest
+
+from midca.domain import Domain, domains_root
+from midca.shell import ExplainShell, split_atoms
+
+from conftest import MIDCA, edit
+
+START = str(domains_root() / "arsonist" / "problems" / "start.pl")
+
+
+@pytest.fixture
+def shell(arsonist):
+    return ExplainShell(arsonist)
+
+
+def test_a_session_explains_and_formulates_goals(shell):
+    assert shell.handle(f"load {START}") == f"loaded {START}: 18 atoms, 0 earlier discrepancies"
+    assert shell.handle("expect clear(c)") == "expected: clear(c)"
+    assert shell.handle("observe not(clear(c))") == "observed: not(clear(c))"
+    answer = shell.handle("explain")
+    assert answer.splitlines()[:5] == ["observed not(clear(c)): contradiction", "",
+                                       "1. cost 2: accident(c)",
+                                       "   not(clear(c))   by fire_blocks(c)",
+                                       "     onfire(c)   by accidental_fire(c)"]
+    assert "2. cost 3: at_work(arsonist), lit(arsonist,c)" in answer
+    assert shell.handle("goals") == ("1. cost 2: not(onfire(c)) (priority 2)\n"
+                                     "2. cost 3: not(free(arsonist)) (priority 3)")
+
+
+def test_changing_the_state_changes_the_explanations(shell):
+    shell.handle(f"load {START}")
+    shell.handle("observe not(clear(c))")
+    assert shell.handle("-free(arsonist)") == "removed free(arsonist)"
+    assert "at_work" not in shell.handle("explain")          # no arsonist at large any more
+    assert shell.handle("+free(arsonist)") == "added free(arsonist)"
+    assert "at_work(arsonist)" in shell.handle("explain")
+
+
+def test_why_explains_one_atom(shell):
+    shell.handle(f"load {START}")
+    answer = shell.handle("why not(clear(a))")
+    assert "not(clear(a))   by fire_blocks(a)" in answer and "accident(a)" in answer
+
+
+def test_patterns_and_abducibles_name_their_lines(shell):
+    abducibles = shell.handle("abducibles").splitlines()
+    assert abducibles[0] == "explain.lp:12: abducible(accident(X),2) :- block(X)"
+    assert len(abducibles) == 3
+    assert "explain.lp:18: cause(fire_blocks(X),neg(clear(X))) :- block(X)" in shell.handle("patterns")
+
+
+def test_a_bad_line_gets_one_clear_line(shell):
+    assert shell.handle("explian") == "unknown command 'explian'; type help for the commands"
+    assert shell.handle("+ontabel(a)").startswith("bad atom ontabel(a): unknown predicate ontabel/1")
+    assert shell.handle("observe on(a,").startswith("bad atom on(a,: cannot be read")
+    assert shell.handle("+not(clear(a))") == ("not(clear(a)): the state holds atoms; "
+                                              "a negation belongs to observe")
+    assert shell.handle("explain") == "nothing observed: say what with observe ATOM ..."
+    assert shell.handle("load nowhere.pl").endswith("nowhere.pl: no such file")
+    assert shell.handle("quit") is None
+
+
+def test_reload_takes_edits_and_keeps_the_last_good_knowledge_base(domain_copy):
+    folder = domain_copy("arsonist")
+    sh = ExplainShell(Domain.load(folder))
+    sh.handle(f"load {START}")
+    sh.handle("observe not(clear(c))")
+    patterns = folder / "explain.lp"
+    edit(patterns, ("abducible(accident(X), 2)", "abducible(accident(X), 7)"))
+    assert sh.handle("reload") == f"reloaded {folder}"
+    assert "1. cost 3: at_work(arsonist)" in sh.handle("explain")      # the accident costs more now
+    edit(patterns, ("abducible(accident(X), 7) :- block(X).", "abducible(accident(X), 7) :- block(X)"))
+    answer = sh.handle("reload").splitlines()
+    assert answer[-1] == "kept the last good knowledge base"
+    assert any("explain.lp:13" in line and "syntax error" in line for line in answer), answer
+    assert "1. cost 3: at_work(arsonist)" in sh.handle("explain")      # still the good one
+
+
+def test_completion_offers_commands_predicates_and_objects(shell):
+    shell.handle(f"load {START}")
+    words = shell.words()
+    assert {"explain", "observe", "onfire", "clear", "arsonist", "cellar", "d"} <= set(words)
+    assert [shell.complete("obs", i) for i in range(2)] == ["observe", None]
+    assert shell.complete("cel", 0) == "cellar"
+
+
+def test_split_atoms_keeps_arguments_together():
+    assert split_atoms("on(a, b) not(clear(c)),handempty") == ["on(a, b)", "not(clear(c))", "handempty"]
+
+
+def test_piped_session_through_the_command(tmp_path):
+    lines = ["observe not(clear(c))", "explian", "explain", "quit"]
+    r = subprocess.run([str(MIDCA), "explain", "arsonist", "-i"], input="\n".join(lines) + "\n",
+                       capture_output=True, text=True, cwd=tmp_path, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines()[:2] == ["observed: not(clear(c))",
+                                         "unknown command 'explian'; type help for the commands"]
+    assert "1. cost 2: accident(c)" in r.stdout
+
+
+def read_until(fd, text: str, seconds: float = 20) -> str:
+    out, deadline = b"", time.monotonic() + seconds
+    while text.encode() not in out and time.monotonic() < deadline:
+        ready, _, _ = select.select([fd], [], [], 0.2)
+        if ready:
+            try:
+                out += os.read(fd, 4096)
+            except OSError:
+                break
+    return out.decode(errors="replace")
+
+
+def wait_or_kill(pid: int, seconds: float = 10) -> int:
+    """The child's exit code; a child still running after `seconds` is killed (and fails)."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            return os.waitstatus_to_exitcode(status)
+        time.sleep(0.1)
+    os.kill(pid, 9)
+    os.waitpid(pid, 0)
+    return -9
+
+
+def test_terminal_session_completes_with_tab_and_keeps_history(tmp_path):
+    history = tmp_path / "history"
+    pid, fd = pty.fork()
+    if pid == 0:                                   # the child: the shell on a terminal
+        os.environ["MIDCA_HISTORY"] = str(history)
+        os.execv(str(MIDCA), [str(MIDCA), "explain", "arsonist", "-i"])
+    try:
+        assert "arsonist> " in read_until(fd, "arsonist> ")
+        os.write(fd, b"obs\tnot(clear(c))\r")       # tab completes "observe "
+        assert "observed: not(clear(c))" in read_until(fd, "observed: not(clear(c))")
+        os.write(fd, b"quit\r")
+        read_until(fd, "\n", 5)
+    finally:
+        code = wait_or_kill(pid)
+        os.close(fd)
+    assert code == 0
+    assert history.read_text().splitlines()[-2:] == ["observe not(clear(c))", "quit"]
