@@ -11,6 +11,7 @@ that is `neg(Atom)`, `not` being a keyword there.
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field, replace
 from importlib.resources import files
 from pathlib import Path
@@ -29,6 +30,7 @@ MODEL_CAP = 200          # explanations enumerated beyond the optimal ones, at m
 
 # --- literals ---------------------------------------------------------------------
 
+@functools.lru_cache(maxsize=65536)
 def to_symbol(text: str) -> clingo.Symbol:
     """midca's literal text as a clingo symbol: not(A) becomes neg(A)."""
     text = text.strip()
@@ -40,6 +42,7 @@ def to_symbol(text: str) -> clingo.Symbol:
     return clingo.Function("neg", [atom]) if negated else atom
 
 
+@functools.lru_cache(maxsize=65536)
 def to_text(symbol: clingo.Symbol) -> str:
     """A clingo literal as midca's text: neg(A) becomes not(A)."""
     if symbol.type == clingo.SymbolType.Function and symbol.name == "neg" and len(symbol.arguments) == 1:
@@ -126,8 +129,9 @@ class _Grounded:
     causes: dict = field(default_factory=dict)   # rule -> effect
     antecedents: dict = field(default_factory=dict)  # rule -> [literal]
     costs: dict = field(default_factory=dict)    # hypothesis -> cost
-    counters: dict = field(default_factory=dict)  # literal -> [(goal, priority)]
+    counters: dict = field(default_factory=dict)  # literal text -> [(goal text, priority)]
     symptoms: dict = field(default_factory=dict)  # literal -> name
+    assigned: dict = field(default_factory=dict)  # external -> its value now
 
 
 _CACHE: dict[tuple, _Grounded] = {}
@@ -162,7 +166,7 @@ def _ground(domain: Domain, statics: frozenset) -> _Grounded:
         g.costs[a.symbol.arguments[0]] = a.symbol.arguments[1].number
     for a in ctl.symbolic_atoms.by_signature("counter", 3):
         goal, literal, priority = a.symbol.arguments
-        g.counters.setdefault(literal, []).append((goal, priority.number))
+        g.counters.setdefault(to_text(literal), []).append((to_text(goal), priority.number))
     for a in ctl.symbolic_atoms.by_signature("symptom", 2):
         g.symptoms[a.symbol.arguments[1]] = a.symbol.arguments[0].name
     _CACHE[key] = g
@@ -192,8 +196,21 @@ def patterns(domain: Domain, kinds: Sequence[str]) -> list[tuple[str, str]]:
     return rows
 
 
-def _types(domain: Domain) -> set[str]:
-    return set(domain.describe()["types"])
+@functools.lru_cache(maxsize=65536)
+def _indicator(text: str) -> str:
+    """name/arity of an atom's text."""
+    symbol = to_symbol(text)
+    return f"{symbol.name}/{len(symbol.arguments)}" if symbol.type == clingo.SymbolType.Function else ""
+
+
+_TYPES: dict[str, frozenset] = {}
+
+
+def _types(domain: Domain) -> frozenset:
+    """The domain's type indicators (block/1, ...): their atoms are the objects, grounded in."""
+    if domain.module not in _TYPES:
+        _TYPES[domain.module] = frozenset(domain.describe()["types"])
+    return _TYPES[domain.module]
 
 
 def explain(domain: Domain, state: Iterable[str], expected: Iterable[str] = (),
@@ -205,9 +222,7 @@ def explain(domain: Domain, state: Iterable[str], expected: Iterable[str] = (),
     types = _types(domain)
     statics, known = set(), set()
     for text in state:
-        symbol = to_symbol(text)
-        name = f"{symbol.name}/{len(symbol.arguments)}" if symbol.type == clingo.SymbolType.Function else ""
-        (statics if name in types else known).add(symbol)
+        (statics if _indicator(text) in types else known).add(to_symbol(text))
     expected = [to_symbol(t) for t in expected] + [to_symbol(t) for e, _ in history for t in e]
     observations = [to_symbol(t) for _, o in history for t in o] + [to_symbol(t) for t in observed]
     observations = list(dict.fromkeys(observations))
@@ -221,11 +236,14 @@ def explain(domain: Domain, state: Iterable[str], expected: Iterable[str] = (),
     models = _solve(g, known | set(observations), set(observations), limit)
     if not models:
         return Explanations([], _unexplainable(g, known, observations), symptoms)
-    found = {e.hypotheses: e for e in (_explanation(g, m, observations, known) for m in models)}
-    sets = [frozenset(h) for h in found]
-    minimal = [e for h, e in found.items()          # a superset of another one adds nothing
-               if not any(other < frozenset(h) for other in sets)]
-    return Explanations(sorted(minimal, key=lambda e: e.rank)[:limit], [], symptoms)
+    by_hyps = {frozenset(s.arguments[0] for s in m if s.name == "hyp"): m for m in models}
+    minimal = [h for h in by_hyps if not any(other < h for other in by_hyps)]  # supersets add nothing
+
+    def rank(h):
+        return (sum(g.costs[x] for x in h), len(h), sorted(map(to_text, h)))
+
+    best = sorted(minimal, key=rank)[:limit]
+    return Explanations([_explanation(g, by_hyps[h], observations, known) for h in best], [], symptoms)
 
 
 def _symptom(g: _Grounded, o: clingo.Symbol, expected: list) -> str:
@@ -236,9 +254,13 @@ def _symptom(g: _Grounded, o: clingo.Symbol, expected: list) -> str:
 
 
 def _assign(g: _Grounded, known: set, observed: set) -> None:
-    for literal in g.universe:
-        g.control.assign_external(clingo.Function("known", [literal]), literal in known)
-        g.control.assign_external(clingo.Function("obs", [literal]), literal in observed)
+    """Set the externals, touching only those whose value changes since the last call."""
+    wanted = {("known", lit): lit in known for lit in g.universe}
+    wanted.update({("obs", lit): lit in observed for lit in g.universe})
+    for (name, lit), value in wanted.items():
+        if g.assigned.get((name, lit)) is not value:
+            g.control.assign_external(clingo.Function(name, [lit]), value)
+            g.assigned[(name, lit)] = value
 
 
 def _solve(g: _Grounded, known: set, observed: set, limit: int) -> list[list[clingo.Symbol]]:
@@ -288,7 +310,7 @@ def _explanation(g: _Grounded, model: list[clingo.Symbol], observations, known) 
 def _goals(g: _Grounded, e: Explanation) -> tuple[Goal, ...]:
     """For each observation, the goal that counters the deepest literal of its derivation
     that some goal counters."""
-    counters = {to_text(lit): [(to_text(goal), p) for goal, p in cs] for lit, cs in g.counters.items()}
+    counters = g.counters
     goals: dict[str, Goal] = {}
     for o in e.observations:
         best, best_depth = None, -1

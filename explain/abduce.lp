@@ -49,6 +49,7 @@ relevant(A) :- relevant(E), cause(R,E), fires(R), if(R,A).
 % --- check: every observation explained, no idle hypothesis, no contradiction ----
 :- obs(L), not explained(L).
 :- hyp(H), not relevant(H).
+:- relevant(L), #count { R : cause(R,L), fires(R) } > 1.   % one derivation a literal: no redundancy
 :- hyp(H), requires(H,L), not holds(L).
 :- holds(F), known(neg(F)).
 :- holds(neg(F)), known(F).
