@@ -19,7 +19,7 @@ def test_version_and_help_name_every_verb_with_an_example(tmp_path):
     r = midca("--version", cwd=tmp_path)
     assert r.returncode == 0 and re.fullmatch(r"midca \d+\.\d+\.\d+\n", r.stdout)
     top = midca("--help", cwd=tmp_path).stdout
-    for verb in ("run", "plan", "check", "gen", "doctor"):
+    for verb in ("run", "plan", "check", "explain", "gen", "doctor"):
         assert verb in top
         h = midca(verb, "--help", cwd=tmp_path)
         assert h.returncode == 0 and f"midca {verb}" in h.stdout.split("examples:")[1], verb

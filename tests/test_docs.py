@@ -41,3 +41,23 @@ def test_courier_typo_is_reported_as_documented(tmp_path):
     assert r.returncode == 1
     documented = re.search(r"^courier/domain\.pl:\d+: operator go/2: .*$", README.read_text(), re.M)[0]
     assert r.stdout.strip() == documented
+
+
+def normalise(line: str) -> str:
+    return " ".join(line.split("%")[0].split())
+
+
+def test_the_arsonist_patterns_shown_are_the_shipped_ones():
+    section = README.read_text().split("## Explanation patterns")[1]
+    shown = re.search(r"```prolog\n(abducible.*?)```", section, re.S)[1]
+    shipped = {normalise(line) for line in (ROOT / "kb" / "domains" / "arsonist" / "explain.lp").read_text().splitlines()}
+    lines = [normalise(line) for line in shown.splitlines() if normalise(line)]
+    assert len(lines) == 13 and all(line in shipped for line in lines), [l for l in lines if l not in shipped]
+
+
+def test_the_explain_session_shown_is_what_midca_prints(tmp_path):
+    section = README.read_text().split("## Explanation patterns")[1]
+    command, *shown = re.search(r"```\n\$ (midca explain .*?)\n(.*?)\n   \.\.\.\n```", section, re.S).groups()
+    args = re.findall(r"'[^']*'|\S+", command)[2:]
+    r = midca("explain", *[a.strip("'") for a in args], cwd=ROOT)
+    assert r.stdout.startswith(shown[0])
