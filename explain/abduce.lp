@@ -4,7 +4,7 @@
 % observations are switched through externals on each call.
 %
 % Input, from a domain's patterns (see kb/README.md, "Explanation patterns"):
-%   abducible(H,C)   H may be assumed, at cost C
+%   abducible(H,C)   H may be assumed, at cost C (abducible(H): at cost 1)
 %   cause(R,E)       rule instance R, when it fires, makes literal E true
 %   if(R,A)          R fires only when literal A holds (one fact per antecedent)
 %   requires(H,L)    H may be assumed only while literal L holds
@@ -22,6 +22,7 @@
 
 % --- input: the literals the patterns speak of ---------------------------------
 #program base.
+abducible(H,1) :- abducible(H).
 literal(E) :- cause(_,E).
 literal(A) :- if(_,A).
 literal(H) :- abducible(H,_).

@@ -110,7 +110,7 @@ def lint_patterns(files: Iterable[Path]) -> list[Finding]:
     effects = {_signature(args[1]) for name, args, _, _ in heads if name == "cause" and len(args) == 2}
     findings = []
     for name, args, file, line in heads:
-        if name == "abducible" and args:
+        if name == "abducible" and len(args) in (1, 2):
             sig = _signature(args[0])
             if sig and sig not in antecedents:
                 findings.append(Finding(file, line, f"abducible {sig} is used by no rule "

@@ -103,7 +103,7 @@ def test_an_observation_overrides_what_the_state_said(arsonist):
 
 
 RAIN = """
-abducible(rain, 1).
+abducible(rain).
 cause(rain_douses(X), neg(onfire(X))) :- block(X).
 if(rain_douses(X), rain) :- block(X).
 """
