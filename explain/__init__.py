@@ -138,7 +138,7 @@ _CACHE: dict[tuple, _Grounded] = {}
 
 
 def pattern_files(domain: Domain):
-    return sorted(domain.folder.glob("*.lp"))
+    return sorted(domain.folder.glob("explain*.lp"))
 
 
 def _ground(domain: Domain, statics: frozenset) -> _Grounded:

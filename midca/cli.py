@@ -76,6 +76,11 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("-i", "--interactive", action="store_true",
                     help="an interactive shell (line editing, history, tab completion)")
 
+    learn = verb("learn", "learn goal-formulation rules from a domain's labelled examples "
+                          "(examples/*.pl) and write them to its learned.pl",
+                 ["midca learn arsonist"])
+    learn.add_argument("domain", help="a domain name or folder")
+
     gen = verb("gen", "write a random problem of a domain that has a generator (generate/3)",
                ["midca gen blocksworld --blocks 1000 --seed 3   # writes blocksworld-1000-s3.pl",
                 "midca gen blocksworld --blocks 20 -o - | less"])
@@ -233,6 +238,30 @@ def cmd_explain(args) -> int:
     return 0 if result else 1
 
 
+LEARNED_HEADER = "% Written by `midca learn`"
+
+
+def cmd_learn(args) -> int:
+    from midca import prolog
+    from midca.domain import resolve_domain
+    folder = resolve_domain(args.domain)
+    examples = sorted(str(p) for p in (folder / "examples").glob("*.pl"))
+    if not examples:
+        raise UsageError(f"{folder}/examples/ holds no example files (*.pl)")
+    out = folder / "learned.pl"
+    if out.exists() and not out.read_text().startswith(LEARNED_HEADER):
+        raise UsageError(f"{out} was not written by midca learn; not overwriting it")
+    rules = prolog.once("learn_goal_rules(Fs, R)", Fs=examples)["R"]
+    names = ", ".join(Path(e).name for e in examples)
+    out.write_text(f"{LEARNED_HEADER} from {names}; edits are lost when it runs again.\n"
+                   "% learned_goal(Goal): in this state, formulate Goal (the statistical strategy).\n\n"
+                   + "".join(f"{r}\n" for r in rules))
+    for r in rules:
+        print(r)
+    print(f"wrote {shown_path(str(out))}: {len(rules)} rule{'s' * (len(rules) != 1)}", file=sys.stderr)
+    return 0 if rules else 1
+
+
 def cmd_gen(args) -> int:
     from midca.domain import Domain
     if args.size < 1:
@@ -264,7 +293,7 @@ def cmd_doctor(args) -> int:
 
 
 COMMANDS = {"run": cmd_run, "plan": cmd_plan, "check": cmd_check, "explain": cmd_explain,
-            "gen": cmd_gen, "doctor": cmd_doctor}
+            "learn": cmd_learn, "gen": cmd_gen, "doctor": cmd_doctor}
 
 if __name__ == "__main__":
     sys.exit(main())

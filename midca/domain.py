@@ -121,6 +121,20 @@ class Domain:
             return Transition(True, frozenset(r["state"]))
         return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"])
 
+    def apply_event(self, state: Iterable[str], event: str) -> "Transition":
+        """γ for an exogenous event (event/4 of the domain)."""
+        r = prolog.once("kb_apply_event(M, S, E, R)", M=self.module, S=list(state), E=event)["R"]
+        if r["ok"] == "true":
+            return Transition(True, frozenset(r["state"]))
+        return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"])
+
+    def ask(self, state: Iterable[str], query: str, most: int = 1000) -> list[dict]:
+        """The solutions of a Prolog query over `state`, as dicts of its variables' values."""
+        r = prolog.once("kb_ask(M, S, Q, N, A)", M=self.module, S=list(state), Q=query, N=most)["A"]
+        if isinstance(r, dict) or not isinstance(r, list):
+            raise KbError(f"{self.name}: the query {query} failed: {r}")
+        return r
+
     def towers(self, state: Iterable[str]) -> list[list[str]] | None:
         """The state as towers (bottom first), if the domain defines towers/1 to draw it."""
         r = prolog.janus().query_once("kb_towers(M, S, T)", {"M": self.module, "S": list(state)})

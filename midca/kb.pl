@@ -7,6 +7,8 @@
             kb_state/2,           % +Module, -Atoms
             kb_set_goal/3,        % +Module, +Goal, -Errors
             kb_apply/4,           % +Module, +State, +Actions, -Result
+            kb_apply_event/4,     % +Module, +State, +Event, -Result
+            kb_ask/5,             % +Module, +State, +Query, +Max, -Answers
             kb_goal_holds/3,      % +Module, +Goal, -Unmet
             kb_describe/2,        % +Module, -Summary
             kb_generate/4,        % +Module, +Size, +Seed, -Result
@@ -79,7 +81,7 @@ fresh_module(Name, M) :-
     M:op(0, fx, table),          % `table` is a place in many domains, not tabling
     M:use_module(library(lists)),
     M:use_module(library(apply)),
-    M:dynamic([goal/1, '$op'/3, '$method'/3]).
+    M:dynamic([goal/1, '$op'/3, '$event'/3, '$method'/3]).
 
 %!  kb_unload(+Module) is det.
 %
@@ -460,6 +462,43 @@ first_failing(M, [L|Ls], Failing) :-
     ;   Failing = L
     ).
 
+%!  kb_apply_event(+Module, +State, +Event, -Result) is det.
+%
+%   Apply an exogenous event (event/4) to State; Result as for kb_apply/4.
+
+kb_apply_event(M, State, Text, Result) :-
+    kb_set_state(M, State, _),
+    (   to_term(Text, E, _), ground(E), catch(M:'$event'(E, Del, Add), _, fail)
+    ->  change_det(M, Del, Add, _, _),
+        kb_state(M, Final),
+        Result = _{ok:true, state:Final}
+    ;   kb_state(M, Before),
+        Result = _{ok:false, step:1, action:Text, reason:"the event's preconditions do not hold",
+                   state:Before}
+    ).
+
+%!  kb_ask(+Module, +State, +Query, +Max, -Answers) is det.
+%
+%   Answers are the first Max solutions of Query (a text, run in Module with
+%   State as its state), each a dict of its named variables' values:
+%   numbers, atoms and lists as such, other terms as text.  A query that
+%   raises answers a dict with key error.
+
+kb_ask(M, State, Query, Max, Answers) :-
+    kb_set_state(M, State, _),
+    catch(( term_string(G, Query, [variable_names(Vs)]),
+            findall(D, ( limit(Max, M:G), answer_dict(Vs, D) ), Answers) ),
+          E,
+          ( message_text(E, Text), Answers = _{error:Text} )).
+
+answer_dict(Vs, D) :-
+    findall(K-V, ( member(K=V0, Vs), \+ sub_atom(K, 0, _, _, '_'), plain(V0, V) ), Pairs),
+    dict_pairs(D, answer, Pairs).
+
+plain(V, V) :- ( number(V) ; atom(V) ; string(V) ), !.
+plain(L, P) :- is_list(L), !, maplist(plain, L, P).
+plain(T, S) :- term_text(T, S).
+
 %!  kb_goal_holds(+Module, +Goal, -Unmet) is det.
 %
 %   Unmet are the literals of Goal (texts) that do not hold in Module's state.
@@ -478,6 +517,8 @@ unmet(M, Text) :-
 compile_operators(M) :-
     forall(src(M, operator(H, Pre, Del, Add), File, Line, Vs),
            compile_operator(M, operator(H, Pre, Del, Add), File, Line, Vs)),
+    forall(src(M, event(H, Pre, Del, Add), File, Line, Vs),
+           compile_event(M, event(H, Pre, Del, Add), File, Line, Vs)),
     forall(( src(M, C, File, Line, _), vocabulary_misuse(C, Msg) ),
            note(error, File, Line, "~w", [Msg])).
 
@@ -503,6 +544,14 @@ compile_operator(M, operator(H, Pre, Del, Add), File, Line, Vs) :-
     ->  note(error, File, Line, "malformed operator ~w: ~w", [H, Why])
     ;   list_goal(Pre, Body),
         assertz(M:('$op'(H, Del, Add) :- Body)),
+        unbound_effects(H, Pre, Del, Add, Vs, File, Line)
+    ).
+
+compile_event(M, event(H, Pre, Del, Add), File, Line, Vs) :-
+    (   malformed_operator(H, Pre, Del, Add, Why)
+    ->  note(error, File, Line, "malformed event ~w: ~w", [H, Why])
+    ;   list_goal(Pre, Body),
+        assertz(M:('$event'(H, Del, Add) :- Body)),
         unbound_effects(H, Pre, Del, Add, Vs, File, Line)
     ).
 

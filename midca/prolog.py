@@ -56,7 +56,8 @@ def janus():
     if version < MIN_VERSION:
         raise PrologUnavailable(f"SWI-Prolog {version} is older than 9.1.12; run scripts/setup.sh")
     for package, name in (("midca", "kb.pl"), ("midca.planners", "htn.pl"),
-                          ("midca.planners", "ground.pl")):
+                          ("midca.planners", "ground.pl"),
+                          ("midca", "learn.pl")):
         path = files(package) / name
         janus_swi.query_once("use_module(F)", {"F": str(path)})
     janus_swi.query_once("retractall(midca_kb:kb_root(_)), assertz(midca_kb:kb_root(D))",

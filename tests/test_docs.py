@@ -49,10 +49,10 @@ def normalise(line: str) -> str:
 
 def test_the_arsonist_patterns_shown_are_the_shipped_ones():
     section = README.read_text().split("## Explanation patterns")[1]
-    shown = re.search(r"```prolog\n(abducible.*?)```", section, re.S)[1]
+    shown = re.search(r"```prolog\n(piece.*?)```", section, re.S)[1]
     shipped = {normalise(line) for line in (ROOT / "kb" / "domains" / "arsonist" / "explain.lp").read_text().splitlines()}
     lines = [normalise(line) for line in shown.splitlines() if normalise(line)]
-    assert len(lines) == 13 and all(line in shipped for line in lines), [l for l in lines if l not in shipped]
+    assert len(lines) == 15 and all(line in shipped for line in lines), [l for l in lines if l not in shipped]
 
 
 def test_the_explain_session_shown_is_what_midca_prints(tmp_path):

@@ -111,7 +111,7 @@ if(rain_douses(X), rain) :- block(X).
 
 def test_an_explanation_may_contradict_no_observation(domain_copy):
     folder = domain_copy("arsonist")
-    (folder / "rain.lp").write_text(RAIN)
+    (folder / "explain_rain.lp").write_text(RAIN)
     d = Domain.load(folder)
     # a is seen not burning, so no fire explains why it is not clear.
     result = explain(d, WORLD, ["clear(a)"], ["not(clear(a))", "not(onfire(a))"])

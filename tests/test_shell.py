@@ -12,9 +12,10 @@ import pytest
 from midca.domain import Domain, domains_root
 from midca.shell import ExplainShell, split_atoms
 
-from conftest import MIDCA, edit
+from conftest import MIDCA, edit, line_of
 
 START = str(domains_root() / "arsonist" / "problems" / "start.pl")
+PATTERNS = domains_root() / "arsonist" / "explain.lp"
 
 
 @pytest.fixture
@@ -53,9 +54,10 @@ def test_why_explains_one_atom(shell):
 
 def test_patterns_and_abducibles_name_their_lines(shell):
     abducibles = shell.handle("abducibles").splitlines()
-    assert abducibles[0] == "explain.lp:12: abducible(accident(X),2) :- block(X)"
+    assert abducibles[0] == f"explain.lp:{line_of(PATTERNS, '^abducible[(]accident')}: abducible(accident(X),2) :- piece(X)"
     assert len(abducibles) == 3
-    assert "explain.lp:18: cause(fire_blocks(X),neg(clear(X))) :- block(X)" in shell.handle("patterns")
+    line = line_of(PATTERNS, "^cause[(]fire_blocks")
+    assert f"explain.lp:{line}: cause(fire_blocks(X),neg(clear(X))) :- block(X)" in shell.handle("patterns")
 
 
 def test_a_bad_line_gets_one_clear_line(shell):
@@ -78,10 +80,11 @@ def test_reload_takes_edits_and_keeps_the_last_good_knowledge_base(domain_copy):
     edit(patterns, ("abducible(accident(X), 2)", "abducible(accident(X), 7)"))
     assert sh.handle("reload") == f"reloaded {folder}"
     assert "1. cost 3: at_work(arsonist)" in sh.handle("explain")      # the accident costs more now
-    edit(patterns, ("abducible(accident(X), 7) :- block(X).", "abducible(accident(X), 7) :- block(X)"))
+    edit(patterns, ("abducible(accident(X), 7) :- piece(X).", "abducible(accident(X), 7) :- piece(X)"))
     answer = sh.handle("reload").splitlines()
     assert answer[-1] == "kept the last good knowledge base"
-    assert any("explain.lp:13" in line and "syntax error" in line for line in answer), answer
+    where = f"explain.lp:{line_of(patterns, '^abducible[(]accident') + 1}"     # found on the next line
+    assert any(where in line and "syntax error" in line for line in answer), answer
     assert "1. cost 3: at_work(arsonist)" in sh.handle("explain")      # still the good one
 
 

@@ -17,12 +17,19 @@ predicate(discrepancy_explained).      % the last discrepancy was explained
 predicate(flawed_behavior(planner)).   % a planner that fails where it should not
 predicate(too_slow(planner)).          % a planner too slow for the problems it gets
 predicate(missing_knowledge).          % the domain's patterns lack a cause
+predicate(progress).                   % the current goal comes nearer
+predicate(unattainable).               % the current goal cannot be achieved
 
 % --- operators ------------------------------------------------------------
 operator(replace(Old, New),             % put another planner in the Plan phase
          [in_use(Old), planner(New), New \== Old],
          [in_use(Old), flawed_behavior(Old), too_slow(Old)],
          [in_use(New)]).
+
+operator(drop_goal,                     % give up the object level's current goal
+         [unattainable],
+         [unattainable],
+         []).
 
 % --- methods ----------------------------------------------------------------
 method(achieve(Goal), repair,
@@ -31,6 +38,9 @@ method(achieve(Goal), repair,
 method(achieve(Goal), repair,
        [member(not(too_slow(P)), Goal), too_slow(P), in_use(P), planner(Q), Q \== P],
        [replace(P, Q), achieve(Goal)]).
+method(achieve(Goal), repair,
+       [member(not(unattainable), Goal), unattainable],
+       [drop_goal, achieve(Goal)]).
 method(achieve(Goal), repair,
        [\+ ( member(G, Goal), \+ G )],
        []).

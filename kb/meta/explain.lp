@@ -32,3 +32,10 @@ if(knowledge_gap, missing_knowledge).
 counter(neg(flawed_behavior(P)), flawed_behavior(P), 5) :- planner(P).   % replace the planner
 counter(neg(too_slow(P)), too_slow(P), 5) :- planner(P).                 % a faster one, or more time
 counter(neg(missing_knowledge), missing_knowledge, 4).                    % learn the missing cause
+
+% --- a goal pursued too long without progress -----------------------------------------
+symptom(stalled, neg(progress)).
+abducible(unattainable, 2).
+cause(stuck, neg(progress)).
+if(stuck, unattainable).
+counter(neg(unattainable), unattainable, 3).                              % give the goal up

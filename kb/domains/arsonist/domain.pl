@@ -15,7 +15,7 @@ type(pyramid).                   % a roof: not a block, so nothing is stacked on
 type(arsonist).
 type(location).                  % a place where an arsonist may hide
 
-predicate(onfire(block)).
+predicate(onfire(piece)).        % a block or a pyramid burns
 predicate(free(arsonist)).       % not yet apprehended
 predicate(hides(arsonist, location)).
 predicate(searched(arsonist, location)).
@@ -36,10 +36,10 @@ operator(apprehend(P),
 
 % --- events: event(Head, Preconditions, Deletes, Adds) -------------------
 event(catchfire(X),
-      [block(X), \+ onfire(X)],
+      [piece(X), \+ onfire(X)],
       [],
       [onfire(X)]).
 event(lightonfire(P, X),
-      [free(P), block(X), \+ onfire(X)],
+      [free(P), piece(X), \+ onfire(X)],
       [],
       [onfire(X)]).

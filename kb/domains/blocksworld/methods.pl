@@ -17,6 +17,11 @@ is stale.
 */
 
 % --- methods -------------------------------------------------------------
+% A plan interrupted for another goal may leave a block in the hand.
+method(achieve(Goal), free_hand,
+       [holding(X)],
+       [putdown(X), achieve(Goal)]).
+
 method(achieve(_), towers,
        [initially_done(Done), candidates(Done, Home, Stuck)],
        [move_blocks(Home, Stuck, Done)]).

@@ -1,0 +1,131 @@
+:- module(midca_learn,
+          [ learn_goal_rules/2      % +Files, -Rules
+          ]).
+:- use_module(library(apply)).
+:- use_module(library(lists)).
+:- use_module(library(yall)).
+:- import(midca_kb:term_text/2).
+
+/** <module> Learn goal-formulation rules from labelled example states (FOIL)
+
+An example is example(Label, Goal, State): in State the agent should (pos)
+or should not (neg) formulate Goal.  For each goal shape, learn_goal_rules/2
+grows one clause `learned_goal(Goal) :- Body` greedily, FOIL style: it adds
+the literal, built from the examples' atoms with the goal's constants made
+variables, that best separates the positive examples it still covers from
+the negative ones, until it covers no negative example.  A rule that
+covers no positive example is not kept.
+*/
+
+%!  learn_goal_rules(+Files, -Rules) is det.
+%
+%   Rules are the learned clauses, as texts, one per goal shape in Files.
+
+learn_goal_rules(Files, Rules) :-
+    findall(example(L, G, S), ( member(F, Files), read_examples(F, L, G, S) ), Examples),
+    findall(Name/Arity, ( member(example(_, G, _), Examples), shape(G, Name/Arity) ), Shapes0),
+    sort(Shapes0, Shapes),
+    findall(Text, ( member(Shape, Shapes), learn_shape(Shape, Examples, Text) ), Rules).
+
+read_examples(File, L, G, S) :-
+    setup_call_cleanup(open(File, read, In), read_example(In, L, G, S), close(In)).
+
+read_example(In, L, G, S) :-
+    repeat,
+      read_term(In, T, []),
+      (   T == end_of_file -> !, fail
+      ;   T = example(L, G, S)
+      ).
+
+shape(not(A), not/N) :- !, functor(A, Name, N0), atom_concat('not_', Name, N1), N = N1/N0.
+shape(A, Name/N) :- functor(A, Name, N).
+
+%   learn_shape(+Shape, +Examples, -Text): the clause for one goal shape.
+
+learn_shape(Shape, Examples, Text) :-
+    include([example(_, G, _)]>>shape(G, Shape), Examples, Mine),
+    Mine = [example(_, G0, _)|_],
+    generalise(G0, Head, Vars),
+    examples_for(Mine, Head, Vars, Pos, Neg),
+    Pos \== [],
+    grow(Pos, Neg, [], Body),
+    reverse(Body, Literals0),
+    maplist(instantiate(Vars), Literals0, Literals),
+    list_body(Literals, BodyGoal),
+    with_output_to(string(Text),
+                   ( numbervars(learned_goal(Head)-BodyGoal, 0, _),
+                     print_clause(learned_goal(Head), BodyGoal) )).
+
+print_clause(Head, true) :- !, format("~q.", [Head]).
+print_clause(Head, Body) :- format("~W :- ~W.", [Head, [quoted(true), numbervars(true)],
+                                                 Body, [quoted(true), numbervars(true)]]).
+
+list_body([], true).
+list_body([L], L) :- !.
+list_body([L|Ls], (L, B)) :- list_body(Ls, B).
+
+%   generalise(+Goal, -Head, -Vars): Head is Goal with its constants as
+%   variables, Vars those variables in order.
+generalise(Goal, Head, Vars) :-
+    (   Goal = not(A) -> A =.. [F|Args], length(Args, N), length(Vs, N),
+        A1 =.. [F|Vs], Head = not(A1)
+    ;   Goal =.. [F|Args], length(Args, N), length(Vs, N), Head =.. [F|Vs]
+    ),
+    Vars = Vs.
+
+%   An example as (Bindings, State): the head's variables bound to the goal's constants.
+examples_for(Examples, Head, Vars, Pos, Neg) :-
+    findall(Vals-S, ( member(example(pos, G, S), Examples), copy_term(Head-Vars, G-Vals) ), Pos),
+    findall(Vals-S, ( member(example(neg, G, S), Examples), copy_term(Head-Vars, G-Vals) ), Neg).
+
+%   Literals are kept ground while learning: '$x'(I) stands for the I-th
+%   variable of the goal (findall/3 copies terms, which would lose the link).
+
+%   grow(+Pos, +Neg, +Body0, -Body): add literals until no negative is covered.
+grow(_, [], Body, Body) :- !.
+grow(Pos, Neg, Body0, Body) :-
+    candidates(Pos, Cands),
+    findall(Score-L, ( member(L, Cands), \+ memberchk(L, Body0), gain(L, Pos, Neg, Score) ), Scored),
+    Scored \== [],
+    max_member(Best-Lit, Scored),
+    Best > 0,
+    covered(Lit, Pos, Pos1),
+    covered(Lit, Neg, Neg1),
+    grow(Pos1, Neg1, [Lit|Body0], Body).
+
+%   candidates: the atoms of the positive examples that mention a goal's
+%   constant, with those constants replaced by their placeholders.
+candidates(Pos, Cands) :-
+    findall(L, ( member(Vals-S, Pos), member(A, S), lift(A, Vals, L) ), Cands0),
+    sort(Cands0, Cands).
+
+lift(A, Vals, L) :-
+    A =.. [F|Args],
+    maplist(lift_arg(Vals), Args, LArgs),
+    LArgs \== Args,                            % it must speak of a goal's object
+    L =.. [F|LArgs].
+
+lift_arg(Vals, A, P) :-
+    (   nth1(I, Vals, C), C == A -> P = '$x'(I) ; P = A ).
+
+covered(Lit, Examples, Covered) :-
+    include(holds(Lit), Examples, Covered).
+
+holds(Lit, Vals-S) :-
+    instantiate(Vals, Lit, L),
+    memberchk(L, S).
+
+instantiate(Vals, '$x'(I), V) :- !, nth1(I, Vals, V).
+instantiate(Vals, T, T1) :-
+    compound(T), !,
+    T =.. [F|Args], maplist(instantiate(Vals), Args, Args1), T1 =.. [F|Args1].
+instantiate(_, T, T).
+
+%   FOIL's information gain, simplified: positives kept, weighted by how much
+%   purer the covered set becomes.
+gain(Lit, Pos, Neg, Gain) :-
+    covered(Lit, Pos, P1), length(P1, NP1),
+    covered(Lit, Neg, N1), length(N1, NN1),
+    length(Pos, NP0), length(Neg, NN0),
+    NP1 > 0,
+    Gain is NP1 * (log(NP1 / (NP1 + NN1)) - log(NP0 / (NP0 + NN0))).
