@@ -11,7 +11,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import IO, Callable
 
-from midca.domain import Domain, Problem, resolve_domain
+from pathlib import Path
+
+from midca.domain import Domain, Problem, domains_root, resolve_domain
 from midca.errors import KbError
 from midca.goals import GoalGraph
 from midca.memory import Memory
@@ -21,7 +23,18 @@ from midca.planners import PLANNERS
 from midca.trace import Trace
 from midca.world import SimWorld
 
-SCENARIOS = {"arsonist": "arsonist", "broken-planner": "broken-planner"}
+def scenarios_root() -> Path:
+    return domains_root().parent / "scenarios"
+
+
+def known_scenarios() -> list[str]:
+    return sorted(p.name for p in scenarios_root().iterdir() if p.is_dir())
+
+
+def scenario_folder(name: str) -> Path:
+    """A scenario (a folder under kb/scenarios/) or else a domain, by name or path."""
+    folder = scenarios_root() / name
+    return folder if folder.is_dir() else resolve_domain(name)
 
 
 @dataclass
@@ -53,14 +66,15 @@ class Agent:
     @classmethod
     def for_scenario(cls, domain: str = "arsonist", strategy: str = "gda", fire_prob: float = 0.3,
                      seed: int = 0, meta: bool = True, trace_out=None, planner: str = "htn") -> "Agent":
-        """An agent in the built-in world of a domain (or scenario), from its start state."""
-        folder = resolve_domain(domain) if domain not in SCENARIOS or domain == "arsonist" \
-            else resolve_domain("arsonist").parent.parent / "scenarios" / domain
+        """An agent in the built-in world of a domain or scenario, from its problems/start.pl."""
+        folder = scenario_folder(domain)
         d = Domain.load(folder)
-        start = Problem.load(folder / "problems" / "start.pl")
+        start = folder / "problems" / "start.pl"
+        if not start.is_file():
+            raise KbError(f"{folder}: no problems/start.pl to start the world from")
         if d.ask(frozenset(), "current_predicate(fire_probability/1)", 1):
-            d.ask(frozenset(), f"retractall(fire_probability(_)), assertz(fire_probability({fire_prob}))")
-        return cls(d, SimWorld(d, start.init, seed), strategy, meta, planner, trace_out)
+            d.ask(frozenset(), f"retractall(fire_probability(_)), assertz(fire_probability({float(fire_prob)}))")
+        return cls(d, SimWorld(d, Problem.load(start).init, seed), strategy, meta, planner, trace_out)
 
     # -- running --------------------------------------------------------------------
     def step(self) -> tuple[str, dict]:

@@ -39,12 +39,23 @@ def build_parser() -> argparse.ArgumentParser:
         return verbs.add_parser(name, help=help, description=help, epilog=_examples(*examples),
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
 
-    run = verb("run", "run the agent on its default scenario (for now: plan the arsonist "
-                      "domain's first tower goal and show the plan)",
-               ["midca run", "midca run --planner asp --json"])
-    run.add_argument("--domain", default="arsonist", help="a domain name or folder (default: arsonist)")
-    run.add_argument("--problem", help="a problem file (default: the domain's problems/start.pl)")
-    _planner_options(run)
+    run = verb("run", "run the agent: the arsonist experiment of MIDCA 1.3 by default "
+                      "(gda goals, fire probability 0.3, 75 cycles, seed 0)",
+               ["midca run", "midca run --strategy exogenous --fire-prob 0.5 --seed 3 --json",
+                "midca run --scenario broken-planner", "midca run --trace run.jsonl"])
+    run.add_argument("--domain", default="arsonist", help="the domain (default: arsonist)")
+    run.add_argument("--scenario", help="a scenario under kb/scenarios/ instead of a domain "
+                                        "(e.g. broken-planner)")
+    run.add_argument("--strategy", default="gda", choices=["exogenous", "statistical", "gda"],
+                     help="how the agent formulates goals (default: gda)")
+    run.add_argument("--fire-prob", type=float, default=0.3, help="fire probability a cycle (default 0.3)")
+    run.add_argument("--cycles", type=int, default=75, help="cycles to run (default 75)")
+    run.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    run.add_argument("--planner", choices=["htn", "asp"], default="htn", help="the planner to start with")
+    run.add_argument("--no-meta", action="store_true", help="run without the meta level")
+    run.add_argument("--trace", metavar="FILE", help="write the trace as JSON lines to FILE")
+    run.add_argument("--force", action="store_true", help="overwrite the trace file")
+    run.add_argument("--json", action="store_true", help="print the summary as JSON")
 
     plan = verb("plan", "plan for a problem file's goal or tasks, and check the plan by simulating it",
                 ["midca plan blocksworld kb/domains/blocksworld/problems/sussman.pl",
@@ -126,6 +137,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("midca: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:            # the reader went away (| head): not an error of ours
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except Exception as e:             # a bug in midca: one line, the traceback on request
         if os.environ.get("MIDCA_DEBUG"):
             raise
@@ -141,12 +155,46 @@ def _is_usage(e: KbError) -> bool:
 # --- verbs ------------------------------------------------------------------
 
 def cmd_run(args) -> int:
-    from midca.domain import resolve_domain
-    problem = args.problem or resolve_domain(args.domain) / "problems" / "start.pl"
-    if not Path(problem).is_file():
-        raise UsageError(f"no problem file {problem}; give one with --problem")
-    args.problem = str(problem)
-    return cmd_plan(args)
+    from midca.agent import Agent
+    if not 0 <= args.fire_prob <= 1:
+        raise UsageError("--fire-prob must be between 0 and 1")
+    if args.cycles < 1:
+        raise UsageError("--cycles must be at least 1")
+    trace_path = Path(args.trace) if args.trace else None
+    if trace_path and trace_path.exists() and not args.force:
+        raise UsageError(f"{trace_path} exists; not overwriting it (use --force)")
+    with (trace_path.open("w") if trace_path else _nothing()) as out:
+        agent = Agent.for_scenario(args.scenario or args.domain, args.strategy, args.fire_prob,
+                                   args.seed, not args.no_meta, out, args.planner)
+        summary = agent.run(args.cycles)
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    print(f"{args.scenario or args.domain}: {summary['cycles']} cycles, strategy {summary['strategy']}, "
+          f"fire probability {args.fire_prob:g}, seed {args.seed}, "
+          f"meta level {'on' if summary['meta'] else 'off'}")
+    print(f"score {summary['score']}   towers {summary['towers']}   fires {summary['fires']}   "
+          f"actions {summary['actions']}")
+    print("goals:")
+    for g in summary["goals"]:
+        print(f"  cycle {g['cycle']:>3}  {g['op']:<9} {', '.join(g['goal'])}   ({g['reason']})")
+    if summary["meta_actions"]:
+        print("meta actions:")
+        for m in summary["meta_actions"]:
+            print(f"  cycle {m['cycle']:>3}  {m['action']}   for {', '.join(m['for'])}")
+    else:
+        print("meta actions: none")
+    if trace_path:
+        print(f"trace: {trace_path} ({agent.trace.count} records)", file=sys.stderr)
+    return 0
+
+
+class _nothing:
+    def __enter__(self):
+        return None
+
+    def __exit__(self, *exc):
+        return False
 
 
 def cmd_plan(args) -> int:

@@ -833,9 +833,23 @@ problem_term(S, File, Key, Texts) :-
       ->  !, fail
       ;   T == '$skip'
       ->  fail
+      ;   T = (:- include(Rel))
+      ->  problem_include(Rel, File, Key, Texts)
       ;   stream_position_data(line_count, P, Line),
           problem_fact(T, File, Line, Key, Texts)
       ).
+
+%   problem_include(+Spec, +File, -Key, -Texts): the facts of an included
+%   problem file (relative to File, or kb(Path)), on backtracking.
+problem_include(Rel, File, Key, Texts) :-
+    file_directory_name(File, Dir),
+    include_base(Rel, Dir, Base, Rel0),
+    absolute_file_name(Rel0, Inc, [relative_to(Base)]),
+    (   exists_file(Inc)
+    ->  setup_call_cleanup(open(Inc, read, S), read_problem(S, Inc, Terms), close(S)),
+        member(Key-Texts, Terms)
+    ;   note(error, File, 0, "include: no such file ~w", [Inc]), fail
+    ).
 
 problem_fact(T, File, Line, Key, Texts) :-
     (   T =.. [Key, List], memberchk(Key, [init, goal, tasks])

@@ -25,8 +25,9 @@ def test_version_and_help_name_every_verb_with_an_example(tmp_path):
         assert h.returncode == 0 and f"midca {verb}" in h.stdout.split("examples:")[1], verb
 
 
-def test_run_plans_the_first_tower_goal_from_any_folder(tmp_path):
-    r = midca("run", cwd=tmp_path)
+def test_plan_draws_the_state_before_and_after(tmp_path):
+    start = str(domains_root() / "arsonist" / "problems" / "start.pl")
+    r = midca("plan", "arsonist", start, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     steps = re.findall(r"^\s+\d+\s+(\S+)$", r.stdout, re.M)
     assert steps == ["unstack(d,b)", "putdown(d)", "pickup(c)", "stack(c,b)"]

@@ -2,7 +2,7 @@
 
 A goal is achieved in the order of its urgency: first the arsonist is
 apprehended (no more fires), then the fires are put out, then the towers
-are built with the blocks world's methods (included below).  The arsonist is
+are built with the blocks world's methods (towers.pl).  The arsonist is
 caught by searching the hiding places in order until the one where they
 hide has been searched.
 */
@@ -20,5 +20,3 @@ method(catch(P), search,
 method(catch(P), search,
        [free(P), location(L), \+ searched(P, L)],
        [searchfor(P, L), catch(P)]).
-
-:- include(kb('domains/blocksworld/methods.pl')).

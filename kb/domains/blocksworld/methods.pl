@@ -19,7 +19,7 @@ is stale.
 % --- methods -------------------------------------------------------------
 % A plan interrupted for another goal may leave a block in the hand.
 method(achieve(Goal), free_hand,
-       [holding(X)],
+       [holding(X), \+ goal_holds],
        [putdown(X), achieve(Goal)]).
 
 method(achieve(_), towers,

@@ -1,0 +1,2 @@
+% The arsonist world's explanation patterns, unchanged.
+#include "../../domains/arsonist/explain.lp".

@@ -1,0 +1,2 @@
+% The arsonist experiment's start state.
+:- include(kb('domains/arsonist/problems/start.pl')).
