@@ -6,8 +6,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import os
 import sys
+import time
 from pathlib import Path
 
 from midca import __version__
@@ -56,6 +58,18 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--trace", metavar="FILE", help="write the trace as JSON lines to FILE")
     run.add_argument("--force", action="store_true", help="overwrite the trace file")
     run.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+    exp = verb("experiment", "run an experiment of the paper: `fire` is Figure 4, score against "
+                             "fire probability (0 to 0.9) for each strategy",
+               ["midca experiment fire", "midca experiment fire --seeds 3 --jobs 2 --out results/"])
+    exp.add_argument("name", choices=["fire"], help="the experiment (fire)")
+    exp.add_argument("--seeds", type=int, default=10, help="runs per cell (default 10)")
+    exp.add_argument("--jobs", type=int, default=multiprocessing.cpu_count(),
+                     help="worker processes (default: one per core)")
+    exp.add_argument("--cycles", type=int, default=75, help="cycles a run (default 75)")
+    exp.add_argument("--no-meta", action="store_true", help="run without the meta level")
+    exp.add_argument("--out", default="fire-experiment", help="folder for runs.csv and figure4.png "
+                                                              "(default: fire-experiment/)")
 
     plan = verb("plan", "plan for a problem file's goal or tasks, and check the plan by simulating it",
                 ["midca plan blocksworld kb/domains/blocksworld/problems/sussman.pl",
@@ -195,6 +209,39 @@ class _nothing:
 
     def __exit__(self, *exc):
         return False
+
+
+def cmd_experiment(args) -> int:
+    from midca import experiment
+    if args.seeds < 1 or args.jobs < 1 or args.cycles < 1:
+        raise UsageError("--seeds, --jobs and --cycles must be at least 1")
+    out = Path(args.out)
+    csv_path, png_path = out / "runs.csv", out / "figure4.png"
+    for p in (csv_path, png_path):
+        if p.exists():
+            raise UsageError(f"{p} exists; not overwriting it (choose another --out)")
+    out.mkdir(parents=True, exist_ok=True)
+    total = len(experiment.PROBABILITIES) * len(experiment.STRATEGIES) * args.seeds
+    started = time.perf_counter()
+    if sys.stderr.isatty():
+        from rich.progress import Progress
+        with Progress(transient=True) as bar:
+            task = bar.add_task("runs", total=total)
+            results = experiment.run_grid(args.seeds, args.jobs, args.cycles, not args.no_meta,
+                                          lambda done, _: bar.update(task, completed=done))
+    else:
+        def report(done, all_):
+            if done % max(1, all_ // 10) == 0 or done == all_:
+                print(f"{done}/{all_} runs", file=sys.stderr, flush=True)
+        results = experiment.run_grid(args.seeds, args.jobs, args.cycles, not args.no_meta, report)
+    seconds = time.perf_counter() - started
+    cells = experiment.table(results)
+    experiment.write_csv(results, csv_path)
+    experiment.plot(cells, png_path, args.cycles)
+    print(f"mean score ± sd over {args.seeds} seeds, {args.cycles} cycles, by fire probability")
+    print("\n".join(experiment.format_table(cells)))
+    print(f"{total} runs in {seconds:.1f} s on {args.jobs} processes; wrote {csv_path} and {png_path}")
+    return 0
 
 
 def cmd_plan(args) -> int:
@@ -340,7 +387,7 @@ def cmd_doctor(args) -> int:
     return 0 if ok else 1
 
 
-COMMANDS = {"run": cmd_run, "plan": cmd_plan, "check": cmd_check, "explain": cmd_explain,
+COMMANDS = {"run": cmd_run, "experiment": cmd_experiment, "plan": cmd_plan, "check": cmd_check, "explain": cmd_explain,
             "learn": cmd_learn, "gen": cmd_gen, "doctor": cmd_doctor}
 
 if __name__ == "__main__":
