@@ -45,19 +45,22 @@ def build_parser() -> argparse.ArgumentParser:
                       "(gda goals, fire probability 0.3, 75 cycles, seed 0)",
                ["midca run", "midca run --strategy exogenous --fire-prob 0.5 --seed 3 --json",
                 "midca run --scenario broken-planner", "midca run --trace run.jsonl"])
-    run.add_argument("--domain", default="arsonist", help="the domain (default: arsonist)")
-    run.add_argument("--scenario", help="a scenario under kb/scenarios/ instead of a domain "
-                                        "(e.g. broken-planner)")
-    run.add_argument("--strategy", default="gda", choices=["exogenous", "statistical", "gda"],
-                     help="how the agent formulates goals (default: gda)")
-    run.add_argument("--fire-prob", type=float, default=0.3, help="fire probability a cycle (default 0.3)")
-    run.add_argument("--cycles", type=int, default=75, help="cycles to run (default 75)")
-    run.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    run.add_argument("--planner", choices=["htn", "asp"], default="htn", help="the planner to start with")
-    run.add_argument("--no-meta", action="store_true", help="run without the meta level")
+    _agent_options(run)
     run.add_argument("--trace", metavar="FILE", help="write the trace as JSON lines to FILE")
     run.add_argument("--force", action="store_true", help="overwrite the trace file")
     run.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+    console = verb("console", "step the agent a phase at a time and look into its memory, "
+                              "trace and goals",
+                   ["midca console", "midca console --strategy statistical --fire-prob 0.5"])
+    _agent_options(console)
+
+    tr = verb("trace", "summarise a trace written by midca run --trace, or show its records",
+              ["midca trace run.jsonl", "midca trace run.jsonl --cycle 12 --level meta"])
+    tr.add_argument("file")
+    tr.add_argument("--cycle", type=int, help="only this cycle")
+    tr.add_argument("--phase", help="only this phase (e.g. plan)")
+    tr.add_argument("--level", choices=["object", "meta"], help="only this level")
 
     exp = verb("experiment", "run an experiment of the paper: `fire` is Figure 4, score against "
                              "fire probability (0 to 0.9) for each strategy",
@@ -122,6 +125,29 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _agent_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--domain", default="arsonist", help="the domain (default: arsonist)")
+    p.add_argument("--scenario", help="a scenario under kb/scenarios/ instead of a domain "
+                                      "(e.g. broken-planner)")
+    p.add_argument("--strategy", default="gda", choices=["exogenous", "statistical", "gda"],
+                   help="how the agent formulates goals (default: gda)")
+    p.add_argument("--fire-prob", type=float, default=0.3, help="fire probability a cycle (default 0.3)")
+    p.add_argument("--cycles", type=int, default=75, help="cycles to run (default 75)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--planner", choices=["htn", "asp"], default="htn", help="the planner to start with")
+    p.add_argument("--no-meta", action="store_true", help="run without the meta level")
+
+
+def _agent(args, trace_out=None):
+    from midca.agent import Agent
+    if not 0 <= args.fire_prob <= 1:
+        raise UsageError("--fire-prob must be between 0 and 1")
+    if args.cycles < 1:
+        raise UsageError("--cycles must be at least 1")
+    return Agent.for_scenario(args.scenario or args.domain, args.strategy, args.fire_prob,
+                              args.seed, not args.no_meta, trace_out, args.planner)
+
+
 def _planner_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--planner", choices=["htn", "asp"], default="htn", help="default: htn")
     p.add_argument("--max-seconds", type=float, default=60.0, help="wall-time limit (default 60)")
@@ -169,17 +195,11 @@ def _is_usage(e: KbError) -> bool:
 # --- verbs ------------------------------------------------------------------
 
 def cmd_run(args) -> int:
-    from midca.agent import Agent
-    if not 0 <= args.fire_prob <= 1:
-        raise UsageError("--fire-prob must be between 0 and 1")
-    if args.cycles < 1:
-        raise UsageError("--cycles must be at least 1")
     trace_path = Path(args.trace) if args.trace else None
     if trace_path and trace_path.exists() and not args.force:
         raise UsageError(f"{trace_path} exists; not overwriting it (use --force)")
     with (trace_path.open("w") if trace_path else _nothing()) as out:
-        agent = Agent.for_scenario(args.scenario or args.domain, args.strategy, args.fire_prob,
-                                   args.seed, not args.no_meta, out, args.planner)
+        agent = _agent(args, out)
         summary = agent.run(args.cycles)
     if args.json:
         print(json.dumps(summary))
@@ -209,6 +229,37 @@ class _nothing:
 
     def __exit__(self, *exc):
         return False
+
+
+def cmd_console(args) -> int:
+    from midca.console import Console
+    return Console(_agent(args)).run()
+
+
+def cmd_trace(args) -> int:
+    path = Path(args.file)
+    if not path.is_file():
+        raise UsageError(f"no such trace file: {path}")
+    records = []
+    for n, line in enumerate(path.read_text().splitlines(), 1):
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError:
+            raise UsageError(f"{path}:{n}: not a trace record (JSON lines written by midca run --trace)")
+    chosen = [r for r in records
+              if (args.cycle is None or r["cycle"] == args.cycle)
+              and (args.phase is None or r["phase"] == args.phase)
+              and (args.level is None or r["level"] == args.level)]
+    if args.cycle is None and args.phase is None and args.level is None:
+        from collections import Counter
+        cycles = {r["cycle"] for r in records}
+        print(f"{path}: {len(records)} records, cycles {min(cycles, default=0)}-{max(cycles, default=0)}")
+        for (level, phase), n in sorted(Counter((r["level"], r["phase"]) for r in records).items()):
+            print(f"  {level:<7} {phase:<10} {n:>6}")
+        return 0
+    for r in chosen:
+        print(f"#{r['index']} cycle {r['cycle']} {r['level']} {r['phase']}: {json.dumps(r['outputs'])}")
+    return 0 if chosen else 1
 
 
 def cmd_experiment(args) -> int:
@@ -387,7 +438,7 @@ def cmd_doctor(args) -> int:
     return 0 if ok else 1
 
 
-COMMANDS = {"run": cmd_run, "experiment": cmd_experiment, "plan": cmd_plan, "check": cmd_check, "explain": cmd_explain,
+COMMANDS = {"run": cmd_run, "console": cmd_console, "trace": cmd_trace, "experiment": cmd_experiment, "plan": cmd_plan, "check": cmd_check, "explain": cmd_explain,
             "learn": cmd_learn, "gen": cmd_gen, "doctor": cmd_doctor}
 
 if __name__ == "__main__":

@@ -42,6 +42,11 @@ class SimWorld:
                     self.events.append((cycle, event))
         return happened
 
+    def change(self, add: Iterable[str] = (), remove: Iterable[str] = ()) -> frozenset:
+        """A change from outside the agent (a person at the console)."""
+        self.state = (self.state - set(remove)) | set(add)
+        return self.state
+
     def goal_achieved(self, goal: Iterable[str]) -> frozenset:
         """What the world does when the agent achieves a goal (the domain's achieved_effects/3)."""
         answers = self.domain.ask(self.state, f"achieved_effects([{','.join(goal)}], Del, Add)", 1)

@@ -12,7 +12,7 @@
 #external fact(discrepancy).
 #external fact(discrepancy_explained).
 #external fact(pursued_long).
-phase_name(perceive; interpret; score; drop; intend; plan; act).
+phase_name(interpret; intend; plan).     % the phases the expectations speak of
 
 % --- expectations ---------------------------------------------------------------------
 % A Plan phase with a goal is expected to return a plan.

@@ -1,0 +1,153 @@
+"""`midca console`: step the agent a phase at a time and look into it.
+
+Like the explanation shell, every command is a method `do_<name>(args) -> text`,
+so a test drives the console line by line as a person does.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from midca.agent import Agent
+from midca.shell import split_atoms
+from midca.show import draw_towers
+from midca.trace import plain
+
+HELP = """\
+commands:
+  (Enter)            run the next phase
+  skip N             run N whole cycles (default 1)
+  show               the world, drawn as towers, and what the agent believes
+  memory [KEY]       the agent's memory, or one key of it
+  trace [N]          the last N trace records (default 10)
+  goals [--dot FILE] the goal graph as text, or for Graphviz
+  change +ATOM -ATOM change the world (add or remove atoms)
+  meta on|off        switch the meta level
+  explain            why the agent formulated its latest goal
+  help, quit"""
+
+
+class Console:
+    def __init__(self, agent: Agent):
+        self.agent = agent
+
+    def handle(self, line: str) -> str | None:
+        line = line.strip()
+        if not line:
+            name, outputs = self.agent.step()
+            return f"cycle {self.agent.cycle} {name}: {json.dumps(plain(outputs))}"
+        name, _, args = line.partition(" ")
+        if name in ("quit", "exit", "q"):
+            return None
+        method = getattr(self, f"do_{name}", None)
+        if method is None:
+            return f"unknown command {name!r}; type help for the commands"
+        return method(args.strip())
+
+    def run(self, stdin=sys.stdin, stdout=sys.stdout) -> int:
+        interactive = stdin.isatty()
+        if interactive:
+            print("midca console: Enter runs the next phase; type help for the commands", file=stdout)
+        while True:
+            if interactive:
+                try:
+                    line = input(f"[cycle {self.agent.cycle}] ")
+                except EOFError:
+                    break
+            else:
+                line = stdin.readline()
+                if line == "":
+                    break
+            answer = self.handle(line)
+            if answer is None:
+                break
+            print(answer, file=stdout, flush=True)
+        return 0
+
+    def do_help(self, _):
+        return HELP
+
+    def do_skip(self, args):
+        try:
+            n = int(args or 1)
+        except ValueError:
+            return f"skip N: N must be a whole number, not {args!r}"
+        if n < 1:
+            return "skip N: N must be at least 1"
+        for _ in range(n):
+            self.agent.run_cycle()
+        s = self.agent.summary()
+        return f"cycle {self.agent.cycle}: score {s['score']}, towers {s['towers']}, fires {s['fires']}"
+
+    def do_show(self, _):
+        world = sorted(self.agent.world.observe())
+        towers = self.agent.domain.towers(world)
+        lines = draw_towers(towers) if towers is not None else []
+        rest = [a for a in world if not a.startswith(("on(", "ontable(", "clear("))]
+        lines.append("also: " + ", ".join(rest))
+        return "\n".join(lines)
+
+    def do_memory(self, args):
+        memory = self.agent.memory
+        if args:
+            if args not in memory.keys:
+                return f"unknown memory key {args!r}; known: {', '.join(sorted(memory.keys))}"
+            value = memory.get(args)
+            return f"{args} = {json.dumps(plain(_printable(value)))}"
+        return "\n".join(f"{k:<15} {memory.keys[k].partition:<10} {json.dumps(plain(_printable(memory.get(k))))[:90]}"
+                         for k in sorted(memory.keys))
+
+    def do_trace(self, args):
+        try:
+            n = int(args or 10)
+        except ValueError:
+            return f"trace N: N must be a whole number, not {args!r}"
+        return "\n".join(f"#{r.index} cycle {r.cycle} {r.level} {r.phase}: {json.dumps(r.outputs)}"
+                         for r in self.agent.trace.tail(n)) or "(no trace yet)"
+
+    def do_goals(self, args):
+        graph = self.agent.memory.get("goals")
+        if args.startswith("--dot"):
+            path = args[len("--dot"):].strip()
+            if not path:
+                return "goals --dot FILE: say which file"
+            Path(path).write_text(graph.dot() + "\n")
+            return f"wrote {path}"
+        lines = [f"{e.status:<9} priority {e.priority}  {', '.join(e.goal)}   ({e.source}: {e.reason})"
+                 for e in graph.pending()]
+        return "\n".join(lines) or "no pending goals"
+
+    def do_change(self, args):
+        atoms = split_atoms(args)
+        if not atoms or any(a[0] not in "+-" or len(a) < 2 for a in atoms):
+            return "change +ATOM -ATOM ...: each atom with + (add) or - (remove)"
+        bad = self.agent.domain.bad_literals([a[1:] for a in atoms])
+        if bad:
+            return "\n".join(bad)
+        self.agent.world.change(add=[a[1:] for a in atoms if a[0] == "+"],
+                                remove=[a[1:] for a in atoms if a[0] == "-"])
+        return f"changed the world: {' '.join(atoms)}"
+
+    def do_meta(self, args):
+        if args not in ("on", "off"):
+            return "meta on|off"
+        self.agent.metalevel.enabled = args == "on"
+        return f"meta level {args}"
+
+    def do_explain(self, _):
+        log = [g for g in self.agent.memory.get("goals").log if g["op"] == "formulate"]
+        if not log:
+            return "no goal formulated yet"
+        g = log[-1]
+        return f"cycle {g['cycle']}: formulated {', '.join(g['goal'])} because {g['reason']}"
+
+
+def _printable(value):
+    from midca.goals import GoalGraph
+    from midca.explain import Explanations
+    if isinstance(value, GoalGraph):
+        return [{"goal": e.goal, "priority": e.priority, "status": e.status} for e in value.entries]
+    if isinstance(value, Explanations):
+        return value.as_dict()
+    return value
