@@ -10,6 +10,8 @@
             kb_apply_event/4,     % +Module, +State, +Event, -Result
             kb_ask/5,             % +Module, +State, +Query, +Max, -Answers
             kb_goal_holds/3,      % +Module, +Goal, -Unmet
+            kb_unmet/4,           % +Module, +State, +Goal, -Unmet
+            kb_validate/5,        % +Module, +State, +Actions, +Goal, -Result
             kb_describe/2,        % +Module, -Summary
             kb_generate/4,        % +Module, +Size, +Seed, -Result
             kb_towers/3,          % +Module, +State, -Towers
@@ -227,14 +229,18 @@ declare_state(M) :-
 
 %!  kb_set_state(+Module, +Atoms, -Errors) is det.
 %
-%   Make Atoms (a list of texts or terms) the state of Module.  Errors lists
+%   Make Atoms (a list of texts or terms, or one text of a Prolog list of
+%   atoms, which is read faster) the state of Module.  Errors lists
 %   the texts that are not ground atoms of a declared predicate, each as
 %   Text-Reason.  Facts are stored in the standard order of terms, whatever
 %   the order of Atoms, so that what enumerates them is deterministic.
 
 kb_set_state(M, Atoms, Errors) :-
     forall(fluent(M, N/A), ( functor(H, N, A), retractall(M:H) )),
-    state_terms(Atoms, M, Terms, Errors),
+    (   text(Atoms)                   % the whole state as one text "[a,b]": one parse
+    ->  joined_terms(Atoms, M, Terms, Errors)
+    ;   state_terms(Atoms, M, Terms, Errors)
+    ),
     sort(Terms, Sorted),
     forall(member(T, Sorted), assertz(M:T)).
 
@@ -252,6 +258,15 @@ literal_problem(M, L, Why) :-
     ;   to_term(L, T, _),
         ( T = not(A) -> true ; A = T ),
         atom_problem(M, A, Why)
+    ).
+
+text(T) :- atom(T), T \== [], !.
+text(T) :- string(T).
+
+joined_terms(Text, M, Terms, Errors) :-
+    (   catch(term_string(List, Text), _, fail), is_list(List)
+    ->  state_terms(List, M, Terms, Errors)
+    ;   Terms = [], Errors = [Text-"the state cannot be read"]
     ).
 
 state_terms([], _, [], []).
@@ -505,6 +520,27 @@ plain(T, S) :- term_text(T, S).
 
 kb_goal_holds(M, Goal, Unmet) :-
     include(unmet(M), Goal, Unmet).
+
+%!  kb_unmet(+Module, +State, +Goal, -Unmet) is det.
+%
+%   Unmet are the literals of Goal that do not hold in State.
+
+kb_unmet(M, State, Goal, Unmet) :-
+    kb_set_state(M, State, _),
+    kb_goal_holds(M, Goal, Unmet).
+
+%!  kb_validate(+Module, +State, +Actions, +Goal, -Result) is det.
+%
+%   Result is kb_apply/4's, with key unmet added when the actions apply:
+%   the literals of Goal that do not hold at the end.
+
+kb_validate(M, State, Actions, Goal, Result) :-
+    kb_apply(M, State, Actions, R0),
+    (   R0.ok == true
+    ->  kb_goal_holds(M, Goal, Unmet),
+        Result = R0.put(unmet, Unmet)
+    ;   Result = R0
+    ).
 
 unmet(M, Text) :-
     to_term(Text, G, _),

@@ -104,8 +104,7 @@ class Validation:
 def validate(domain: Domain, state: Iterable[str], actions: Iterable[str],
              goal: Iterable[str] = ()) -> Validation:
     """Apply `actions` from `state` with the domain's operators; check `goal` at the end."""
-    t = domain.apply(state, actions)
+    t, unmet = domain.validate(state, actions, goal)
     if not t.ok:
         return Validation(False, t)
-    unmet = tuple(domain.unmet(t.state, goal))
-    return Validation(not unmet, t, unmet)
+    return Validation(not unmet, t, tuple(unmet))
