@@ -12,7 +12,7 @@ An example is example(Label, Goal, State): in State the agent should (pos)
 or should not (neg) formulate Goal.  For each goal shape, learn_goal_rules/2
 grows one clause `learned_goal(Goal) :- Body` greedily, FOIL style: it adds
 the literal, built from the examples' atoms with the goal's constants made
-variables, that best separates the positive examples it still covers from
+variables (and the other constants kept, or made anonymous), that best separates the positive examples it still covers from
 the negative ones, until it covers no negative example.  A rule that
 covers no positive example is not kept.
 */
@@ -53,7 +53,7 @@ learn_shape(Shape, Examples, Text) :-
     maplist(instantiate(Vars), Literals0, Literals),
     list_body(Literals, BodyGoal),
     with_output_to(string(Text),
-                   ( numbervars(learned_goal(Head)-BodyGoal, 0, _),
+                   ( numbervars(learned_goal(Head)-BodyGoal, 0, _, [singletons(true)]),
                      print_clause(learned_goal(Head), BodyGoal) )).
 
 print_clause(Head, true) :- !, format("~q.", [Head]).
@@ -99,10 +99,16 @@ candidates(Pos, Cands) :-
     findall(L, ( member(Vals-S, Pos), member(A, S), lift(A, Vals, L) ), Cands0),
     sort(Cands0, Cands).
 
+%   Other constants stay, or become '$any' (some object): on(b, a) lifts to
+%   on(b, '$x'(1)) and to on('$any', '$x'(1)).
 lift(A, Vals, L) :-
     A =.. [F|Args],
-    maplist(lift_arg(Vals), Args, LArgs),
-    LArgs \== Args,                            % it must speak of a goal's object
+    maplist(lift_arg(Vals), Args, LArgs0),
+    LArgs0 \== Args,                           % it must speak of a goal's object
+    (   LArgs = LArgs0
+    ;   maplist([X, Y]>>( X = '$x'(_) -> Y = X ; Y = '$any' ), LArgs0, LArgs),
+        LArgs \== LArgs0
+    ),
     L =.. [F|LArgs].
 
 lift_arg(Vals, A, P) :-
@@ -116,6 +122,7 @@ holds(Lit, Vals-S) :-
     memberchk(L, S).
 
 instantiate(Vals, '$x'(I), V) :- !, nth1(I, Vals, V).
+instantiate(_, '$any', _) :- !.
 instantiate(Vals, T, T1) :-
     compound(T), !,
     T =.. [F|Args], maplist(instantiate(Vals), Args, Args1), T1 =.. [F|Args1].
@@ -128,4 +135,11 @@ gain(Lit, Pos, Neg, Gain) :-
     covered(Lit, Neg, N1), length(N1, NN1),
     length(Pos, NP0), length(Neg, NN0),
     NP1 > 0,
-    Gain is NP1 * (log(NP1 / (NP1 + NN1)) - log(NP0 / (NP0 + NN0))).
+    anonymous(Lit, Any),
+    % ties go to the literal that speaks only of the goal's objects
+    Gain is NP1 * (log(NP1 / (NP1 + NN1)) - log(NP0 / (NP0 + NN0))) - Any / 1000.
+
+anonymous(Lit, N) :-
+    Lit =.. [_|Args],
+    include(==('$any'), Args, Anys),
+    length(Anys, N).
