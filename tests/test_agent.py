@@ -140,3 +140,40 @@ def test_run_bad_options_are_one_line(tmp_path):
     assert r.returncode == 2 and r.stderr.strip() == "midca run: --fire-prob must be between 0 and 1"
     r = midca("run", "--scenario", "nosuch", cwd=tmp_path)
     assert r.returncode == 2 and "unknown domain 'nosuch'" in r.stderr
+
+
+def test_a_planner_out_of_time_is_found_too_slow_and_replaced():
+    from midca.planners import Limits
+    agent = Agent.for_scenario("arsonist", strategy="gda", fire_prob=0.0, seed=0)
+    agent.ctx.planner_limits = Limits(max_nodes=3)          # far too few for any tower
+    summary = agent.run(10)
+    meta = next(r for r in agent.trace.records if r.level == "meta" and r.phase == "interpret")
+    assert meta.outputs["explanation"] == ["too_slow(htn)"]
+    assert summary["meta_actions"][0]["action"] == "replace(htn,asp)"
+    assert summary["meta_actions"][0]["for"] == ["not(too_slow(htn))"]
+    assert summary["score"] == 4                            # two towers by cycle 10, as always
+
+
+def test_a_discrepancy_nothing_explains_is_noticed_by_the_meta_level():
+    agent = Agent.for_scenario("arsonist", strategy="gda", fire_prob=0.0, seed=0)
+    agent.run(2)
+    agent.world.change(add=["searched(arsonist,barn)"])      # nothing in the patterns causes it
+    agent.run(1)
+    meta = [r for r in agent.trace.records if r.level == "meta" and r.phase == "interpret"]
+    assert meta[-1].outputs["anomalies"] == ["not(discrepancy_explained)"]
+    assert meta[-1].outputs["explanation"] == ["missing_knowledge"]
+    assert meta[-1].outputs["goals"] == ["not(missing_knowledge)"]
+
+
+def test_a_goal_pursued_too_long_is_given_up():
+    from midca.meta import PURSUED_TOO_LONG
+    from midca.trace import Record
+    agent = Agent.for_scenario("arsonist", fire_prob=0.0, seed=0)
+    graph = agent.memory.get("goals")
+    graph.formulate(("on(a,d)",), 1, "exogenous", "a roofed base", 0)
+    agent.memory.set("current", ("on(a,d)",))
+    for cycle in range(1, PURSUED_TOO_LONG + 3):
+        agent.metalevel.after_phase(Record(cycle, cycle, "object", "intend", {}, {"selected": ["on(a,d)"]}))
+    assert agent.metalevel.actions[-1]["action"] == "drop_goal"
+    dropped = [g for g in graph.log if g["op"] == "drop"]
+    assert dropped[-1]["goal"] == ["on(a,d)"] and "unattainable" in dropped[-1]["reason"]
