@@ -58,7 +58,8 @@ class Agent:
         self.memory.set("towers", 0)
         self.trace = Trace(out=self.trace_out)
         self.ctx = Context(self.domain, self.world, self.strategy)
-        self.metalevel = MetaLevel(self.memory, ObjectControl(self.memory, PLANNERS), self.trace)
+        self.metalevel = MetaLevel(self.memory, ObjectControl(self.memory, PLANNERS, self.domain),
+                                   self.trace)
         self.metalevel.enabled = self.meta
         self.cycle = 0
         self._next_phase = 0

@@ -5,7 +5,7 @@ and turns it into trace facts; Interpret checks them against the meta
 level's expectations (kb/meta/expect.lp, in clingo) and explains what broke
 them with the same explainer as the object level (kb/meta/explain.lp);
 Intend and Plan choose and plan a meta goal with the meta domain's
-operators (kb/meta/domain.pl); Control carries the plan out through the
+operators (kb/meta/domain.pl: replace a planner, transform or drop a goal); Control carries the plan out through the
 object level's control interface, the only way the meta level touches it.
 """
 from __future__ import annotations
@@ -25,8 +25,8 @@ PURSUED_TOO_LONG = 25        # cycles on one goal before the meta level calls it
 class ObjectControl:
     """What the meta level may do to the object level, and nothing more."""
 
-    def __init__(self, memory, planners: tuple[str, ...]):
-        self._memory, self.planners = memory, planners
+    def __init__(self, memory, planners: tuple[str, ...], domain=None):
+        self._memory, self.planners, self.domain = memory, planners, domain
 
     def planner(self) -> str:
         return self._memory.get("planner")
@@ -42,6 +42,23 @@ class ObjectControl:
         current = self._memory.get("current")
         if current is not None:
             self._memory.get("goals").drop(current, cycle, reason)
+
+    def weaker_goal(self) -> tuple | None:
+        """The weaker goal the object domain's weaker_goal/2 offers for the current goal."""
+        current = self._memory.get("current")
+        if current is None or self.domain is None:
+            return None
+        answers = self.domain.ask(frozenset(), "current_predicate(weaker_goal/2), "
+                                  f"weaker_goal([{','.join(current)}], W)", 1)
+        return tuple(answers[0]["W"]) if answers else None
+
+    def transform_current_goal(self, cycle: int, reason: str) -> None:
+        current, weaker = self._memory.get("current"), self.weaker_goal()
+        if current is not None and weaker is not None:
+            self._memory.get("goals").change(current, weaker, cycle, reason)
+            self._memory.set("current", weaker)
+            self._memory.set("plan", [])
+            self._memory.set("plan_for", None)
 
 
 class Expectations:
@@ -81,6 +98,8 @@ class MetaLevel:
         facts = {f"planner({p})" for p in self.control.planners} | {f"in_use({self.control.planner()})"}
         if record is not None and record.phase == "plan" and record.outputs.get("timed_out"):
             facts.add(f"timed_out({record.outputs.get('planner')})")
+        if "unattainable" in self.beliefs and self.control.weaker_goal() is not None:
+            facts.add("weaker_known")
         return frozenset(facts | self.beliefs)
 
     def monitor(self, record: Record) -> set[str]:
@@ -160,6 +179,9 @@ class MetaLevel:
             self.control.replace_planner(new)
         elif name == "drop_goal":
             self.control.drop_current_goal(cycle, "the meta level judged it unattainable")
+        elif name == "transform_goal":
+            self.control.transform_current_goal(cycle, "the meta level judged it unattainable; "
+                                                       "a weaker goal will do")
         self.beliefs = {b for b in self.beliefs if b in t.state}
         self.actions.append({"cycle": cycle, "action": action, "for": list(goal)})
         self.trace.add(cycle, "meta", "control", {"action": action}, {"done": True})

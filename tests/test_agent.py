@@ -177,3 +177,46 @@ def test_a_goal_pursued_too_long_is_given_up():
     assert agent.metalevel.actions[-1]["action"] == "drop_goal"
     dropped = [g for g in graph.log if g["op"] == "drop"]
     assert dropped[-1]["goal"] == ["on(a,d)"] and "unattainable" in dropped[-1]["reason"]
+
+
+def test_a_stalled_goal_with_a_weaker_one_is_transformed(domain_copy):
+    from midca.meta import PURSUED_TOO_LONG
+    from midca.trace import Record
+    folder = domain_copy("arsonist")
+    (folder / "weaker.pl").write_text("% a roof on a block will do when the roof cannot go on a roof\n"
+                                      "weaker_goal([on(a,d)], [on(d,a)]).\n")
+    from midca.domain import Domain, Problem
+    from midca.world import SimWorld
+    d = Domain.load(folder)
+    agent = Agent(d, SimWorld(d, Problem.load(folder / "problems" / "start.pl").init, 0))
+    graph = agent.memory.get("goals")
+    graph.formulate(("on(a,d)",), 1, "exogenous", "a roofed base", 0)
+    agent.memory.set("current", ("on(a,d)",))
+    for cycle in range(1, PURSUED_TOO_LONG + 3):
+        agent.metalevel.after_phase(Record(cycle, cycle, "object", "intend", {}, {"selected": ["on(a,d)"]}))
+    assert agent.metalevel.actions[-1]["action"] == "transform_goal"
+    change = [g for g in graph.log if g["op"] == "change"][-1]
+    assert change["goal"] == ["on(d,a)"] and change["reason"].startswith("from on(a,d):")
+    assert agent.memory.get("current") == ("on(d,a)",)
+
+
+def test_a_user_adds_a_phase_of_their_own():
+    from midca.phases import Phase
+
+    class Count(Phase):
+        """Counts the actions sent so far; must come after Act."""
+        name, reads, writes, after = "count", ("actions",), (), ("act",)
+
+        def run(self, mem, ctx):
+            return {"sent": len(mem.get("actions") or [])}
+
+    from midca.domain import Domain, Problem, domains_root
+    from midca.world import SimWorld
+    d = Domain.load("arsonist")
+    start = Problem.load(domains_root() / "arsonist" / "problems" / "start.pl").init
+    agent = Agent(d, SimWorld(d, start, 0), phases=object_phases() + [Count()])
+    agent.run(5)
+    counts = [r.outputs["sent"] for r in agent.trace.records if r.phase == "count"]
+    assert counts == [1, 2, 3, 4, 4]                 # cycle 5 only notices the tower
+    with pytest.raises(OrderError, match="phase count must come after act"):
+        Agent(d, SimWorld(d, start, 0), phases=[Count()] + object_phases())

@@ -19,6 +19,7 @@ predicate(too_slow(planner)).          % a planner too slow for the problems it 
 predicate(missing_knowledge).          % the domain's patterns lack a cause
 predicate(progress).                   % the current goal comes nearer
 predicate(unattainable).               % the current goal cannot be achieved
+predicate(weaker_known).               % the object domain knows a weaker goal for it
 
 % --- operators ------------------------------------------------------------
 operator(replace(Old, New),             % put another planner in the Plan phase
@@ -26,6 +27,10 @@ operator(replace(Old, New),             % put another planner in the Plan phase
          [in_use(Old), flawed_behavior(Old), too_slow(Old)],
          [in_use(New)]).
 
+operator(transform_goal,                % replace the current goal by a weaker one
+         [unattainable, weaker_known],
+         [unattainable, weaker_known],
+         []).
 operator(drop_goal,                     % give up the object level's current goal
          [unattainable],
          [unattainable],
@@ -38,6 +43,9 @@ method(achieve(Goal), repair,
 method(achieve(Goal), repair,
        [member(not(too_slow(P)), Goal), too_slow(P), in_use(P), planner(Q), Q \== P],
        [replace(P, Q), achieve(Goal)]).
+method(achieve(Goal), repair,
+       [member(not(unattainable), Goal), unattainable, weaker_known],
+       [transform_goal, achieve(Goal)]).
 method(achieve(Goal), repair,
        [member(not(unattainable), Goal), unattainable],
        [drop_goal, achieve(Goal)]).
