@@ -5,6 +5,7 @@ Exit codes: 0 success, 1 the job failed (an impasse, errors in a file), 2 bad us
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import multiprocessing
 import os
@@ -198,7 +199,7 @@ def cmd_run(args) -> int:
     trace_path = Path(args.trace) if args.trace else None
     if trace_path and trace_path.exists() and not args.force:
         raise UsageError(f"{trace_path} exists; not overwriting it (use --force)")
-    with (trace_path.open("w") if trace_path else _nothing()) as out:
+    with (trace_path.open("w") if trace_path else contextlib.nullcontext()) as out:
         agent = _agent(args, out)
         summary = agent.run(args.cycles)
     if args.json:
@@ -221,14 +222,6 @@ def cmd_run(args) -> int:
     if trace_path:
         print(f"trace: {trace_path} ({agent.trace.count} records)", file=sys.stderr)
     return 0
-
-
-class _nothing:
-    def __enter__(self):
-        return None
-
-    def __exit__(self, *exc):
-        return False
 
 
 def cmd_console(args) -> int:

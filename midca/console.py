@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from midca.agent import Agent
+from midca.repl import serve
 from midca.shell import split_atoms
 from midca.show import draw_towers
 from midca.trace import plain
@@ -46,24 +47,9 @@ class Console:
         return method(args.strip())
 
     def run(self, stdin=sys.stdin, stdout=sys.stdout) -> int:
-        interactive = stdin.isatty()
-        if interactive:
-            print("midca console: Enter runs the next phase; type help for the commands", file=stdout)
-        while True:
-            if interactive:
-                try:
-                    line = input(f"[cycle {self.agent.cycle}] ")
-                except EOFError:
-                    break
-            else:
-                line = stdin.readline()
-                if line == "":
-                    break
-            answer = self.handle(line)
-            if answer is None:
-                break
-            print(answer, file=stdout, flush=True)
-        return 0
+        return serve(self.handle, lambda: f"[cycle {self.agent.cycle}] ",
+                     "midca console: Enter runs the next phase; type help for the commands",
+                     stdin=stdin, stdout=stdout)
 
     def do_help(self, _):
         return HELP

@@ -551,10 +551,8 @@ unmet(M, Text) :-
                  *******************************/
 
 compile_operators(M) :-
-    forall(src(M, operator(H, Pre, Del, Add), File, Line, Vs),
-           compile_operator(M, operator(H, Pre, Del, Add), File, Line, Vs)),
-    forall(src(M, event(H, Pre, Del, Add), File, Line, Vs),
-           compile_event(M, event(H, Pre, Del, Add), File, Line, Vs)),
+    forall(( src(M, C, File, Line, Vs), action_clause(C, Kind, _, _, _, _) ),
+           compile_action(M, Kind, C, File, Line, Vs)),
     forall(( src(M, C, File, Line, _), vocabulary_misuse(C, Msg) ),
            note(error, File, Line, "~w", [Msg])).
 
@@ -575,21 +573,21 @@ expected_arity(cost, [2]).
 clause_head((H :- _), H) :- !.
 clause_head(H, H).
 
-compile_operator(M, operator(H, Pre, Del, Add), File, Line, Vs) :-
+%   compile_action(+M, +Kind, +Clause, ...): an operator becomes a clause of
+%   '$op'/3 and an event one of '$event'/3, with the preconditions as body.
+compile_action(M, Kind, C, File, Line, Vs) :-
+    action_clause(C, Kind, H, Pre, Del, Add),
     (   malformed_operator(H, Pre, Del, Add, Why)
-    ->  note(error, File, Line, "malformed operator ~w: ~w", [H, Why])
+    ->  note(error, File, Line, "malformed ~w ~w: ~w", [Kind, H, Why])
     ;   list_goal(Pre, Body),
-        assertz(M:('$op'(H, Del, Add) :- Body)),
+        compiled(Kind, Name),
+        Compiled =.. [Name, H, Del, Add],
+        assertz(M:(Compiled :- Body)),
         unbound_effects(H, Pre, Del, Add, Vs, File, Line)
     ).
 
-compile_event(M, event(H, Pre, Del, Add), File, Line, Vs) :-
-    (   malformed_operator(H, Pre, Del, Add, Why)
-    ->  note(error, File, Line, "malformed event ~w: ~w", [H, Why])
-    ;   list_goal(Pre, Body),
-        assertz(M:('$event'(H, Del, Add) :- Body)),
-        unbound_effects(H, Pre, Del, Add, Vs, File, Line)
-    ).
+compiled(operator, '$op').
+compiled(event, '$event').
 
 malformed_operator(H, Pre, Del, Add, Why) :-
     (   \+ callable(H) -> Why = "the head must be an atom or compound term"

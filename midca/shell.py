@@ -1,23 +1,21 @@
 """`midca explain DOMAIN -i`: an interactive shell for authors of explanation patterns.
 
 Every command is a method `do_<name>(args) -> text`, so a test can drive the
-shell line by line (`handle`) exactly as a person at the terminal does.
+shell line by line (`handle`) exactly as a person at the terminal does; midca.repl reads the lines.
 A bad line gets one line of answer and the shell stays up; a reload that
 finds errors keeps the last good knowledge base.
 """
 from __future__ import annotations
 
-import os
 import re
 import sys
-from pathlib import Path
 
 from midca import explain as explainer
 from midca.domain import Domain, Problem
 from midca.errors import KbError
 from midca.explain.text import render
+from midca.repl import serve
 
-HISTORY = Path(os.environ.get("MIDCA_HISTORY", "~/.midca_history")).expanduser()
 HELP = """\
 commands (atoms as in Prolog, negation as not(Atom)):
   state                 show the state            +ATOM / -ATOM   add / remove an atom
@@ -78,49 +76,11 @@ class ExplainShell:
             return "\n".join(str(f).lstrip(": ") for f in e.findings)
 
     def run(self, stdin=sys.stdin, stdout=sys.stdout) -> int:
-        interactive = stdin.isatty()
-        if interactive:
-            self._readline()
-            print(f"midca explain: {self.domain.name}; type help for the commands", file=stdout)
-        while True:
-            try:
-                line = input(f"{self.domain.name}> ") if interactive else stdin.readline()
-            except EOFError:
-                break
-            if not interactive and line == "":
-                break
-            answer = self.handle(line)
-            if answer is None:
-                break
-            if answer:
-                print(answer, file=stdout, flush=True)
-        if interactive:
-            self._save_history()
-        return 0
+        return serve(self.handle, lambda: f"{self.domain.name}> ",
+                     f"midca explain: {self.domain.name}; type help for the commands",
+                     self.complete, stdin, stdout)
 
-    # -- line editing, history, completion ----------------------------------
-    def _readline(self) -> None:
-        try:
-            import readline
-        except ImportError:            # pragma: no cover - Debian's Python has it
-            return
-        readline.set_completer(self._complete_line)
-        readline.set_completer_delims(" \t()[],+-")
-        readline.parse_and_bind("tab: complete")
-        readline.set_history_length(1000)
-        if HISTORY.is_file():
-            try:
-                readline.read_history_file(str(HISTORY))
-            except OSError:
-                pass
-
-    def _save_history(self) -> None:
-        try:
-            import readline
-            readline.write_history_file(str(HISTORY))
-        except (ImportError, OSError):
-            pass
-
+    # -- completion ------------------------------------------------------------
     def words(self) -> list[str]:
         """What completion offers: commands, predicate names, object names."""
         commands = self.commands()
@@ -138,10 +98,6 @@ class ExplainShell:
 
     def commands(self) -> list[str]:
         return sorted([m[3:] for m in dir(self) if m.startswith("do_")] + ["quit"])
-
-    def _complete_line(self, text: str, n: int) -> str | None:
-        import readline
-        return self.complete(text, n, first=readline.get_begidx() == 0)
 
     # -- commands ------------------------------------------------------------
     def do_help(self, _args: str) -> str:
