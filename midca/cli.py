@@ -63,6 +63,16 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--phase", help="only this phase (e.g. plan)")
     tr.add_argument("--level", choices=["object", "meta"], help="only this level")
 
+    robot = verb("robot", "run the simulated Baxter as a ROS 2 node of its own (topics in "
+                          "robot/README.md); it stops by itself after --max-seconds",
+                 ["midca robot sim", "midca robot sim --fail-skill grasp --max-seconds 120"])
+    robot.add_argument("what", choices=["sim"], help="sim: the simulated Baxter in PyBullet")
+    robot.add_argument("--domain", default="arsonist", help="whose start state to lay out (default: arsonist)")
+    robot.add_argument("--seed", type=int, default=0)
+    robot.add_argument("--max-seconds", type=float, default=600.0, help="wall time to run (default 600)")
+    robot.add_argument("--drop-prob", type=float, default=0.0, help="probability a picked block drops")
+    robot.add_argument("--fail-skill", help="a skill that always fails (fault injection)")
+
     exp = verb("experiment", "run an experiment of the paper: `fire` is Figure 4, score against "
                              "fire probability (0 to 0.9) for each strategy",
                ["midca experiment fire", "midca experiment fire --seeds 3 --jobs 2 --out results/"])
@@ -255,6 +265,22 @@ def cmd_trace(args) -> int:
     return 0 if chosen else 1
 
 
+def cmd_robot(args) -> int:
+    from midca.domain import Domain, Problem, resolve_domain
+    domain = Domain.load(args.domain)
+    start = Problem.load(resolve_domain(args.domain) / "problems" / "start.pl").init
+    towers = domain.towers(start)
+    if towers is None:
+        raise UsageError(f"domain {domain.name} has no towers/1: nothing to lay out on the table")
+    kinds = {a[len("pyramid("):-1] for a in start if a.startswith("pyramid(")}
+    objects = {}
+    for tower in towers:
+        for below, name in zip([None] + tower[:-1], tower):
+            objects[name] = ("pyramid" if name in kinds else "block", below)
+    from midca.robot import node
+    return node.main(objects, args.seed, args.max_seconds, args.drop_prob, args.fail_skill)
+
+
 def cmd_experiment(args) -> int:
     from midca import experiment
     if args.seeds < 1 or args.jobs < 1 or args.cycles < 1:
@@ -431,7 +457,7 @@ def cmd_doctor(args) -> int:
     return 0 if ok else 1
 
 
-COMMANDS = {"run": cmd_run, "console": cmd_console, "trace": cmd_trace, "experiment": cmd_experiment, "plan": cmd_plan, "check": cmd_check, "explain": cmd_explain,
+COMMANDS = {"run": cmd_run, "robot": cmd_robot, "console": cmd_console, "trace": cmd_trace, "experiment": cmd_experiment, "plan": cmd_plan, "check": cmd_check, "explain": cmd_explain,
             "learn": cmd_learn, "gen": cmd_gen, "doctor": cmd_doctor}
 
 if __name__ == "__main__":

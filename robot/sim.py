@@ -115,6 +115,7 @@ class Sim:
         self.twin = p.connect(p.DIRECT)       # the kinematic twin, for IK only
         self.sim_time = 0.0
         self.steps = 0
+        self.watchers: list = []              # called after every step(): f(sim)
         self.objects: dict[str, _Object] = {}
         self.held: dict[str, str | None] = {arm: None for arm in baxter.ARMS}
         self._orn = {arm: _down() for arm in baxter.ARMS}
@@ -298,6 +299,8 @@ class Sim:
             p.stepSimulation(physicsClientId=self.client)
         self.steps += n
         self.sim_time = self.steps / HZ
+        for watch in self.watchers:          # e.g. the robot node, publishing joint states
+            watch(self)
 
     def joint_states(self) -> tuple[list[str], list[float], list[float], list[float]]:
         """(names, positions, velocities, efforts) of every movable joint, in URDF order."""

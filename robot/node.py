@@ -1,0 +1,124 @@
+"""`midca robot sim`: the simulated Baxter as a ROS 2 node of its own (a separate process).
+
+Topics (ROS names; over DDS each is `rt` + the name):
+
+| topic | type | direction |
+|---|---|---|
+| /robot/joint_states | sensor_msgs/msg/JointState | published, >= 50 Hz |
+| /robot/objects | std_msgs/msg/String, JSON {name: [x, y, z]} | published, 10 Hz |
+| /robot/feedback | std_msgs/msg/String, JSON {id, code, reason} | published per command |
+| /robot/skill | std_msgs/msg/String, JSON {id, skill, args} | subscribed |
+| /robot/limb/left/joint_command, /robot/limb/right/joint_command | baxter_core_msgs/msg/JointCommand | subscribed |
+
+Feedback codes are the original's: 0 not started, 1 in progress, 2 complete, 3 failed.
+The node runs at most `max_seconds` of wall time and then stops by itself.
+"""
+from __future__ import annotations
+
+import json
+import random
+import time
+
+import pybullet as p
+
+from midca.robot import transport as t
+from midca.robot.sim import Sim, SkillResult
+
+NOT_STARTED, IN_PROGRESS, COMPLETE, FAILED = 0, 1, 2, 3
+JOINT_PERIOD = 0.015          # seconds between joint states: about 66 Hz
+OBJECT_PERIOD = 0.1
+
+
+class RobotNode:
+    def __init__(self, sim: Sim, bus, drop_prob: float = 0.0, fail_skill: str | None = None,
+                 seed: int = 0):
+        self.sim, self.bus = sim, bus
+        self.rng = random.Random(seed)
+        self.drop_prob, self.fail_skill = drop_prob, fail_skill
+        self.joints = bus.publisher("/robot/joint_states", t.JointState_)
+        self.objects = bus.publisher("/robot/objects", t.String_)
+        self.feedback = bus.publisher("/robot/feedback", t.String_)
+        self.skills = bus.subscription("/robot/skill", t.String_)
+        self.limbs = {arm: bus.subscription(f"/robot/limb/{arm}/joint_command", t.JointCommand_)
+                      for arm in ("left", "right")}
+        self._last_joint = self._last_objects = 0.0
+        sim.watchers.append(lambda _sim: self.publish())
+
+    def publish(self, force: bool = False) -> None:
+        now = time.monotonic()
+        if force or now - self._last_joint >= JOINT_PERIOD:
+            names, pos, vel, eff = self.sim.joint_states()
+            self.joints.publish(t.JointState_(t.Header_(t.Time_.now(), "base"), names, pos, vel, eff))
+            self._last_joint = now
+        if force or now - self._last_objects >= OBJECT_PERIOD:
+            poses = {name: list(self.sim.pose(name)) for name in self.sim.objects}
+            self.objects.publish(t.String_(json.dumps(poses)))
+            self._last_objects = now
+
+    def tell(self, command_id, code: int, reason: str = "") -> None:
+        self.feedback.publish(t.String_(json.dumps({"id": command_id, "code": code, "reason": reason})))
+
+    def run_skill(self, command: dict) -> SkillResult:
+        name, args = command.get("skill"), command.get("args", [])
+        if name == self.fail_skill:
+            return SkillResult(False, f"{name} failed (fault injected)")
+        method = getattr(self.sim, {"raise": "raise_"}.get(name, name), None)
+        if method is None or name.startswith("_") or name not in SKILLS:
+            return SkillResult(False, f"unknown skill {name!r}; known: {', '.join(SKILLS)}")
+        result = method(*args)
+        if result.ok and name == "pick" and self.rng.random() < self.drop_prob:
+            self.sim.release(args[0])                 # a block dropped in transit
+            return SkillResult(True, "")              # the robot does not know; the agent will see
+        return result
+
+    def handle_commands(self) -> None:
+        for msg in self.skills.take():
+            try:
+                command = json.loads(msg.data)
+                command_id = command["id"]
+            except (ValueError, KeyError, TypeError):
+                print(f"robot: ignored a malformed command: {msg.data[:80]!r}", flush=True)
+                continue
+            self.tell(command_id, IN_PROGRESS)
+            try:
+                result = self.run_skill(command)
+            except (TypeError, ValueError, KeyError) as e:
+                result = SkillResult(False, f"bad arguments: {e}")
+            self.tell(command_id, COMPLETE if result.ok else FAILED, result.reason)
+        for arm, sub in self.limbs.items():
+            for cmd in sub.take():
+                self.apply_joint_command(cmd)
+
+    def apply_joint_command(self, cmd) -> None:
+        if cmd.mode != t.JointCommand_.POSITION_MODE or len(cmd.names) != len(cmd.command):
+            print("robot: ignored a joint command (only position mode, one value a joint)", flush=True)
+            return
+        for name, value in zip(cmd.names, cmd.command):
+            if name in self.sim.joint:
+                p.setJointMotorControl2(self.sim.robot, self.sim.joint[name], p.POSITION_CONTROL,
+                                        targetPosition=value, physicsClientId=self.sim.client)
+
+    def spin(self, max_seconds: float) -> None:
+        deadline = time.monotonic() + max_seconds
+        while time.monotonic() < deadline:
+            self.handle_commands()
+            self.sim.step(4)
+            time.sleep(0.002)
+
+
+SKILLS = ("reach", "grasp", "raise", "release", "point", "home", "pick", "place", "place_on",
+          "place_on_table")
+
+
+def main(domain_objects: dict, seed: int = 0, max_seconds: float = 600.0, drop_prob: float = 0.0,
+         fail_skill: str | None = None) -> int:
+    """Run the node: `domain_objects` maps names to kind ('block' or 'pyramid') and, optionally,
+    what each stands on."""
+    with Sim(seed=seed) as sim, t.Bus() as bus:
+        for name, (kind, below) in domain_objects.items():
+            (sim.add_pyramid if kind == "pyramid" else sim.add_block)(name, on=below)
+        node = RobotNode(sim, bus, drop_prob, fail_skill, seed)
+        node.publish(force=True)
+        print("robot: ready", flush=True)
+        node.spin(max_seconds)
+    return 0
