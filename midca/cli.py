@@ -147,16 +147,56 @@ def _agent_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--planner", choices=["htn", "asp"], default="htn", help="the planner to start with")
     p.add_argument("--no-meta", action="store_true", help="run without the meta level")
+    p.add_argument("--robot", choices=["sim", "ros"],
+                   help="act through a robot node: sim starts `midca robot sim` (and stops it), "
+                        "ros connects to one already running")
+    p.add_argument("--drop-prob", type=float, default=0.0,
+                   help="with --robot sim: probability that the robot drops a picked block")
+    p.add_argument("--fail-skill", help="with --robot sim: a skill the robot always fails")
 
 
-def _agent(args, trace_out=None):
+@contextlib.contextmanager
+def _robot(args):
+    """The robot node's process (for --robot sim) and a bus to it; the node stops on exit."""
+    import subprocess
+    from midca.robot import transport
+    child = None
+    if args.robot == "sim":
+        command = [sys.executable, "-m", "midca", "robot", "sim", "--domain", args.domain,
+                   "--seed", str(args.seed), "--max-seconds", str(60 + 10 * args.cycles),
+                   "--drop-prob", str(args.drop_prob)]
+        if args.fail_skill:
+            command += ["--fail-skill", args.fail_skill]
+        child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        with transport.Bus() as bus:
+            yield bus
+    finally:
+        if child is not None:
+            child.terminate()
+            try:
+                child.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                child.kill()
+
+
+def _agent(args, trace_out=None, bus=None):
     from midca.agent import Agent
     if not 0 <= args.fire_prob <= 1:
         raise UsageError("--fire-prob must be between 0 and 1")
     if args.cycles < 1:
         raise UsageError("--cycles must be at least 1")
-    return Agent.for_scenario(args.scenario or args.domain, args.strategy, args.fire_prob,
-                              args.seed, not args.no_meta, trace_out, args.planner)
+    if bus is None:
+        return Agent.for_scenario(args.scenario or args.domain, args.strategy, args.fire_prob,
+                                  args.seed, not args.no_meta, trace_out, args.planner)
+    from midca.domain import Domain, Problem
+    from midca.agent import scenario_folder
+    from midca.robot.world import RobotWorld
+    folder = scenario_folder(args.scenario or args.domain)
+    domain = Domain.load(folder)
+    world = RobotWorld(domain, Problem.load(folder / "problems" / "start.pl").init, bus)
+    world.wait_ready()
+    return Agent(domain, world, args.strategy, not args.no_meta, args.planner, trace_out)
 
 
 def _planner_options(p: argparse.ArgumentParser) -> None:
@@ -209,9 +249,16 @@ def cmd_run(args) -> int:
     trace_path = Path(args.trace) if args.trace else None
     if trace_path and trace_path.exists() and not args.force:
         raise UsageError(f"{trace_path} exists; not overwriting it (use --force)")
-    with (trace_path.open("w") if trace_path else contextlib.nullcontext()) as out:
-        agent = _agent(args, out)
-        summary = agent.run(args.cycles)
+    from midca.robot.world import RobotLost
+    with (trace_path.open("w") if trace_path else contextlib.nullcontext()) as out, \
+            (_robot(args) if args.robot else contextlib.nullcontext()) as bus:
+        agent = _agent(args, out, bus)
+        try:
+            summary = agent.run(args.cycles)
+        except RobotLost as e:
+            print(f"midca run: {e}; stopped at cycle {agent.cycle}"
+                  + (f", trace saved in {trace_path}" if trace_path else ""), file=sys.stderr)
+            return 1
     if args.json:
         print(json.dumps(summary))
         return 0

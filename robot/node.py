@@ -5,7 +5,7 @@ Topics (ROS names; over DDS each is `rt` + the name):
 | topic | type | direction |
 |---|---|---|
 | /robot/joint_states | sensor_msgs/msg/JointState | published, >= 50 Hz |
-| /robot/objects | std_msgs/msg/String, JSON {name: [x, y, z]} | published, 10 Hz |
+| /robot/objects | std_msgs/msg/String, JSON {"poses": {name: [x, y, z]}, "held": [name]} | published, 10 Hz |
 | /robot/feedback | std_msgs/msg/String, JSON {id, code, reason} | published per command |
 | /robot/skill | std_msgs/msg/String, JSON {id, skill, args} | subscribed |
 | /robot/limb/left/joint_command, /robot/limb/right/joint_command | baxter_core_msgs/msg/JointCommand | subscribed |
@@ -52,24 +52,45 @@ class RobotNode:
             self._last_joint = now
         if force or now - self._last_objects >= OBJECT_PERIOD:
             poses = {name: list(self.sim.pose(name)) for name in self.sim.objects}
-            self.objects.publish(t.String_(json.dumps(poses)))
+            held = [h for h in self.sim.held.values() if h]
+            self.objects.publish(t.String_(json.dumps({"poses": poses, "held": held})))
             self._last_objects = now
 
     def tell(self, command_id, code: int, reason: str = "") -> None:
         self.feedback.publish(t.String_(json.dumps({"id": command_id, "code": code, "reason": reason})))
 
+    # The agent's skills name objects only; the node chooses the arm and the spot.
+    def pickup(self, name: str) -> SkillResult:
+        return self.sim.pick(self.sim.arm_for(name), name)
+
+    def holding_arm(self) -> str | None:
+        return next((arm for arm, held in self.sim.held.items() if held), None)
+
+    def stack(self, below: str) -> SkillResult:
+        arm = self.holding_arm()
+        return self.sim.place_on(arm, below) if arm else SkillResult(False, "the hands hold nothing")
+
+    def putdown(self) -> SkillResult:
+        arm = self.holding_arm()
+        if arm is None:
+            return SkillResult(False, "the hands hold nothing")
+        name = self.sim.held[arm]
+        spot = self.sim._free_spot(self.sim.objects[name].width)
+        return self.sim.place_on_table(arm, spot)
+
     def run_skill(self, command: dict) -> SkillResult:
         name, args = command.get("skill"), command.get("args", [])
         if name == self.fail_skill:
             return SkillResult(False, f"{name} failed (fault injected)")
+        if name in AGENT_SKILLS:
+            result = getattr(self, name)(*args)
+            if result.ok and name == "pickup" and self.rng.random() < self.drop_prob:
+                self.sim.release(self.sim.arm_for(args[0]))      # a block dropped in transit
+            return result
         method = getattr(self.sim, {"raise": "raise_"}.get(name, name), None)
         if method is None or name.startswith("_") or name not in SKILLS:
             return SkillResult(False, f"unknown skill {name!r}; known: {', '.join(SKILLS)}")
-        result = method(*args)
-        if result.ok and name == "pick" and self.rng.random() < self.drop_prob:
-            self.sim.release(args[0])                 # a block dropped in transit
-            return SkillResult(True, "")              # the robot does not know; the agent will see
-        return result
+        return method(*args)
 
     def handle_commands(self) -> None:
         for msg in self.skills.take():
@@ -84,6 +105,7 @@ class RobotNode:
                 result = self.run_skill(command)
             except (TypeError, ValueError, KeyError) as e:
                 result = SkillResult(False, f"bad arguments: {e}")
+            self.publish(force=True)                 # the view after the skill, before its answer
             self.tell(command_id, COMPLETE if result.ok else FAILED, result.reason)
         for arm, sub in self.limbs.items():
             for cmd in sub.take():
@@ -106,8 +128,9 @@ class RobotNode:
             time.sleep(0.002)
 
 
-SKILLS = ("reach", "grasp", "raise", "release", "point", "home", "pick", "place", "place_on",
-          "place_on_table")
+AGENT_SKILLS = ("pickup", "putdown", "stack")
+SKILLS = AGENT_SKILLS + ("reach", "grasp", "raise", "release", "point", "home", "pick", "place",
+                         "place_on", "place_on_table")
 
 
 def main(domain_objects: dict, seed: int = 0, max_seconds: float = 600.0, drop_prob: float = 0.0,
