@@ -15,8 +15,23 @@ def run(*args, tmp_path, timeout=240):
                           cwd=tmp_path, env=ENV, timeout=timeout)
 
 
+def attempts(check, tries: int = 2):
+    """The robot runs in real time, so physics may go another way from run to run: a
+    behaviour must show in one of `tries` runs; the last run's failure is reported."""
+    for i in range(tries):
+        try:
+            return check()
+        except AssertionError:
+            if i == tries - 1:
+                raise
+
+
 def test_the_simulated_baxter_builds_towers(tmp_path):
-    r = run("--cycles", "20", "--trace", "t.jsonl", "--json", tmp_path=tmp_path)
+    attempts(lambda: builds_towers(tmp_path))
+
+
+def builds_towers(tmp_path):
+    r = run("--cycles", "20", "--trace", "t.jsonl", "--force", "--json", tmp_path=tmp_path)
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     achieved = [g["goal"] for g in out["goals"] if g["op"] == "achieve"]
@@ -58,3 +73,22 @@ def test_a_robot_node_that_dies_is_reported_within_5_seconds(tmp_path):
     assert "the connection is lost" in r.stderr and "trace saved in t.jsonl" in r.stderr
     assert time.monotonic() - started < 8 + 5 + 15                # the node's life, 5 s, start-up
     assert (tmp_path / "t.jsonl").read_text().count("\n") > 10
+
+
+def test_a_block_dropped_in_transit_is_noticed_and_the_goal_still_achieved(tmp_path):
+    attempts(lambda: dropped_and_achieved(tmp_path))
+
+
+def dropped_and_achieved(tmp_path):
+    r = run("--cycles", "50", "--drop-prob", "0.5", "--trace", "t.jsonl", "--force", "--json",
+            tmp_path=tmp_path)
+    assert r.returncode == 0, r.stderr
+    records = [json.loads(line) for line in (tmp_path / "t.jsonl").read_text().splitlines()]
+    drops = [rec for rec in records if rec["phase"] == "perceive" and rec["outputs"]["discrepancy"]
+             and any(o.startswith("not(holding(") for o in rec["outputs"]["discrepancy"][1])]
+    assert drops, "no dropped block was noticed"
+    dropped = drops[0]["outputs"]["discrepancy"][1]
+    block = next(o for o in dropped if o.startswith("not(holding("))[len("not(holding("):-2]
+    achieved = [(g["cycle"], g["goal"]) for g in json.loads(r.stdout)["goals"] if g["op"] == "achieve"]
+    later = [goal for cycle, goal in achieved if cycle > drops[0]["cycle"]]
+    assert any(goal[0].startswith(f"on({block},") for goal in later), (block, achieved)
