@@ -87,7 +87,7 @@ def test_a_skill_command_gets_feedback(node):
         commands.publish(t.String_(json.dumps({"id": 7, "skill": "pick", "args": ["left", "d"]})))
         commands.publish(t.String_(json.dumps({"id": 8, "skill": "fly", "args": []})))
         codes, deadline = {}, time.monotonic() + 30
-        while time.monotonic() < deadline and not (codes.get(7, [0])[-1] >= 2 and 8 in codes):
+        while time.monotonic() < deadline and not (codes.get(7, [0])[-1] >= 2 and codes.get(8, [0])[-1] >= 2):
             if feedback.wait(1.0):
                 for m in feedback.take():
                     f = json.loads(m.data)

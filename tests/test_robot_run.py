@@ -80,8 +80,9 @@ def test_a_block_dropped_in_transit_is_noticed_and_the_goal_still_achieved(tmp_p
 
 
 def dropped_and_achieved(tmp_path):
-    r = run("--cycles", "50", "--drop-prob", "0.5", "--trace", "t.jsonl", "--force", "--json",
-            tmp_path=tmp_path)
+    # With seed 15 the robot's draws drop the second block it picks up: c, on its way to b.
+    r = run("--cycles", "25", "--seed", "15", "--drop-prob", "0.5", "--trace", "t.jsonl", "--force",
+            "--json", tmp_path=tmp_path)
     assert r.returncode == 0, r.stderr
     records = [json.loads(line) for line in (tmp_path / "t.jsonl").read_text().splitlines()]
     drops = [rec for rec in records if rec["phase"] == "perceive" and rec["outputs"]["discrepancy"]
