@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from midca.agent import Agent
-from midca.repl import serve
+from midca.repl import dispatch, serve
 from midca.shell import split_atoms
 from midca.show import draw_towers
 from midca.trace import plain
@@ -38,13 +38,7 @@ class Console:
         if not line:
             name, outputs = self.agent.step()
             return f"cycle {self.agent.cycle} {name}: {json.dumps(plain(outputs))}"
-        name, _, args = line.partition(" ")
-        if name in ("quit", "exit", "q"):
-            return None
-        method = getattr(self, f"do_{name}", None)
-        if method is None:
-            return f"unknown command {name!r}; type help for the commands"
-        return method(args.strip())
+        return dispatch(self, line)
 
     def run(self, stdin=sys.stdin, stdout=sys.stdout) -> int:
         return serve(self.handle, lambda: f"[cycle {self.agent.cycle}] ",

@@ -14,6 +14,20 @@ from typing import Callable
 HISTORY = Path(os.environ.get("MIDCA_HISTORY", "~/.midca_history")).expanduser()
 
 
+QUIT = ("quit", "exit", "q")
+
+
+def dispatch(target, line: str) -> str | None:
+    """Run the command a line names, as target.do_<name>(args); None for quit."""
+    name, _, args = line.strip().partition(" ")
+    if name in QUIT:
+        return None
+    method = getattr(target, f"do_{name}", None)
+    if method is None:
+        return f"unknown command {name!r}; type help for the commands"
+    return method(args.strip())
+
+
 def serve(handle: Callable[[str], str | None], prompt: Callable[[], str], banner: str,
           completer: Callable | None = None, stdin=sys.stdin, stdout=sys.stdout) -> int:
     """Answer lines with `handle` until it returns None or the input ends."""

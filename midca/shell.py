@@ -14,7 +14,7 @@ from midca import explain as explainer
 from midca.domain import Domain, Problem
 from midca.errors import KbError
 from midca.explain.text import render
-from midca.repl import serve
+from midca.repl import dispatch, serve
 
 HELP = """\
 commands (atoms as in Prolog, negation as not(Atom)):
@@ -64,14 +64,8 @@ class ExplainShell:
             return ""
         if line[0] in "+-":
             return self.change(line[0], line[1:])
-        name, _, args = line.partition(" ")
-        if name in ("quit", "exit", "q"):
-            return None
-        method = getattr(self, f"do_{name}", None)
-        if method is None:
-            return f"unknown command {name!r}; type help for the commands"
         try:
-            return method(args.strip())
+            return dispatch(self, line)
         except KbError as e:
             return "\n".join(str(f).lstrip(": ") for f in e.findings)
 
