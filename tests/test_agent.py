@@ -165,23 +165,28 @@ def test_a_discrepancy_nothing_explains_is_noticed_by_the_meta_level():
     assert meta[-1].outputs["goals"] == ["not(missing_knowledge)"]
 
 
-def test_a_goal_pursued_too_long_is_given_up():
+def stall_on_an_unreachable_goal(agent):
+    """Select on(a,d), which no plan reaches, in Intend records for longer than the meta
+    level lets a goal go without progress; the goal graph."""
     from midca.meta import PURSUED_TOO_LONG
     from midca.trace import Record
-    agent = Agent.for_scenario("arsonist", fire_prob=0.0, seed=0)
     graph = agent.memory.get("goals")
     graph.formulate(("on(a,d)",), 1, "exogenous", "a roofed base", 0)
     agent.memory.set("current", ("on(a,d)",))
     for cycle in range(1, PURSUED_TOO_LONG + 3):
         agent.metalevel.after_phase(Record(cycle, cycle, "object", "intend", {}, {"selected": ["on(a,d)"]}))
+    return graph
+
+
+def test_a_goal_pursued_too_long_is_given_up():
+    agent = Agent.for_scenario("arsonist", fire_prob=0.0, seed=0)
+    graph = stall_on_an_unreachable_goal(agent)
     assert agent.metalevel.actions[-1]["action"] == "drop_goal"
     dropped = [g for g in graph.log if g["op"] == "drop"]
     assert dropped[-1]["goal"] == ["on(a,d)"] and "unattainable" in dropped[-1]["reason"]
 
 
 def test_a_stalled_goal_with_a_weaker_one_is_transformed(domain_copy):
-    from midca.meta import PURSUED_TOO_LONG
-    from midca.trace import Record
     folder = domain_copy("arsonist")
     (folder / "weaker.pl").write_text("% a roof on a block will do when the roof cannot go on a roof\n"
                                       "weaker_goal([on(a,d)], [on(d,a)]).\n")
@@ -189,11 +194,7 @@ def test_a_stalled_goal_with_a_weaker_one_is_transformed(domain_copy):
     from midca.world import SimWorld
     d = Domain.load(folder)
     agent = Agent(d, SimWorld(d, Problem.load(folder / "problems" / "start.pl").init, 0))
-    graph = agent.memory.get("goals")
-    graph.formulate(("on(a,d)",), 1, "exogenous", "a roofed base", 0)
-    agent.memory.set("current", ("on(a,d)",))
-    for cycle in range(1, PURSUED_TOO_LONG + 3):
-        agent.metalevel.after_phase(Record(cycle, cycle, "object", "intend", {}, {"selected": ["on(a,d)"]}))
+    graph = stall_on_an_unreachable_goal(agent)
     assert agent.metalevel.actions[-1]["action"] == "transform_goal"
     change = [g for g in graph.log if g["op"] == "change"][-1]
     assert change["goal"] == ["on(d,a)"] and change["reason"].startswith("from on(a,d):")
