@@ -29,9 +29,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
 
-from midca.robot import baxter
+from midca.robot import baxter, models
+from midca.robot.host import check_display, quiet
+
+with quiet():                         # PyBullet announces its build time on import
+    import pybullet as p
 
 HZ = 240
 CONTROL_EVERY = 4                 # steps between control ticks: 60 Hz
@@ -54,10 +57,6 @@ GRIP_FORCE = 8.0                  # N a finger; squeezing harder makes PyBullet 
 
 BLOCK_MASS = 0.1
 PYRAMID_MASS = 0.08
-
-# The gripper's geometry, as seen from the gripper point (which is halfway down the fingers).
-PALM_ABOVE_GP = baxter.GRIPPER_POINT_OFFSET                    # the palm's face
-TIPS_BELOW_GP = baxter.FINGER[2] - baxter.GRIPPER_POINT_OFFSET  # the finger tips
 
 APPROACH = 0.12                   # how high above an object the hand comes in and leaves
 LIFT = 0.15                       # how high `pick` lifts
@@ -91,28 +90,36 @@ def _down(yaw: float = 0.0) -> tuple[float, float, float, float]:
     return p.getQuaternionFromEuler((math.pi, 0.0, yaw))
 
 
-def _grip_height(height: float, palm_clearance: float, tip_clearance: float = 0.0125) -> float:
+def _grip_height(model: models.Model, height: float, palm_clearance: float,
+                 tip_clearance: float = 0.0125) -> float:
     """Where the gripper point goes, above an object's centre, to close the fingers on it.
 
     As low as it can be with the palm `palm_clearance` above the object's top, but not so
     low that the finger tips come within `tip_clearance` of whatever the object stands on.
-    For a 4.5 cm block both give 1 cm: 1.25 cm of air above it and below the finger tips.
+    For a 4.5 cm block and the simple model both give 1 cm: 1.25 cm of air above it and
+    below the finger tips.
     """
-    return max(height / 2 + palm_clearance - PALM_ABOVE_GP,
-               -height / 2 + tip_clearance + TIPS_BELOW_GP)
+    return max(height / 2 + palm_clearance - model.palm_above,
+               -height / 2 + tip_clearance + model.tips_below)
 
 
 class Sim:
     """Baxter, a table and objects in one PyBullet world.
 
     `gui=False` runs headless (p.DIRECT); `seed` drives the one random choice, where
-    `add_block`/`add_pyramid` put an object when no place is given.
+    `add_block`/`add_pyramid` put an object when no place is given; `model` is one of
+    `models.NAMES` (`full` raises `models.ModelUnavailable` when it is not installed).
     """
 
-    def __init__(self, gui: bool = False, seed: int = 0) -> None:
+    def __init__(self, gui: bool = False, seed: int = 0, model: str = "simple") -> None:
         self.rng = np.random.default_rng(seed)
-        self.client = p.connect(p.GUI if gui else p.DIRECT)
-        self.twin = p.connect(p.DIRECT)       # the kinematic twin, for IK only
+        with tempfile.TemporaryDirectory() as tmp:
+            self.model = models.load(model, Path(tmp))     # before any window opens
+            if gui:
+                check_display()
+            self.client = p.connect(p.GUI if gui else p.DIRECT)
+            self.twin = p.connect(p.DIRECT)       # the kinematic twin, for IK only
+            self._load_robot()
         self.sim_time = 0.0
         self.steps = 0
         self.watchers: list = []              # called after every step(): f(sim)
@@ -120,33 +127,29 @@ class Sim:
         self.held: dict[str, str | None] = {arm: None for arm in baxter.ARMS}
         self._orn = {arm: _down() for arm in baxter.ARMS}
         c = self.client
-        p.setGravity(0, 0, GRAVITY, physicsClientId=c)
-        p.setTimeStep(1.0 / HZ, physicsClientId=c)
-        p.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS, physicsClientId=c)
-        with tempfile.TemporaryDirectory() as tmp:
-            path = Path(tmp) / "baxter.urdf"
-            baxter.urdf(path)
-            flags = p.URDF_USE_INERTIA_FROM_FILE    # the URDF's inertias, not PyBullet's guess
-            self.robot = p.loadURDF(str(path), useFixedBase=True, flags=flags, physicsClientId=c)
-            self._twin_robot = p.loadURDF(str(path), useFixedBase=True, physicsClientId=self.twin)
         self._index_joints()
         self._build_scene()
-        for i in self._finger_links():
-            p.changeDynamics(self.robot, i, lateralFriction=FRICTION["finger"],
-                             spinningFriction=0.01, physicsClientId=c)
+        self._fingertips = {arm: [[self.link[n] for n in names]
+                                  for names in self.model.finger_contacts(arm)]
+                            for arm in baxter.ARMS}
+        for arm in baxter.ARMS:
+            for i in sum(self._fingertips[arm], []):
+                p.changeDynamics(self.robot, i, lateralFriction=FRICTION["finger"],
+                                 spinningFriction=0.01, physicsClientId=c)
         # A real parallel gripper moves both fingers with one screw.  Two independent finger
         # motors pushing with equal force leave a held object free to slide sideways with
         # them, so a gear constraint keeps the two fingers' openings equal.
+        sign = self.model.sign
         for arm in baxter.ARMS:
             left, right = self._finger_links(arm)
             gear = p.createConstraint(self.robot, left, self.robot, right, p.JOINT_GEAR,
                                       (0, 1, 0), (0, 0, 0), (0, 0, 0), physicsClientId=c)
-            p.changeConstraint(gear, gearRatio=-1, erp=0.2, maxForce=200, physicsClientId=c)
+            p.changeConstraint(gear, gearRatio=-sign["l"] * sign["r"], erp=0.2, maxForce=200,
+                               physicsClientId=c)
         # Start in the ready pose, fingers open, every motor holding its joint.
         start = {f"{arm}_{j}": q for arm, pose in baxter.READY.items() for j, q in pose.items()}
         for arm in baxter.ARMS:
-            for name in baxter.finger_joints(arm):
-                start[name] = baxter.FINGER_OPEN
+            start.update(zip(self.model.fingers(arm), self._opening(self.model.open_q)))
         for name, q in start.items():
             p.resetJointState(self.robot, self.joint[name], q, physicsClientId=c)
         for name in self.movable:
@@ -155,6 +158,25 @@ class Sim:
                                     force=self.limits[name][2], physicsClientId=c)
 
     # ---- set-up --------------------------------------------------------------------------
+
+    def _load_robot(self) -> None:
+        c, model = self.client, self.model
+        p.setGravity(0, 0, GRAVITY, physicsClientId=c)
+        p.setTimeStep(1.0 / HZ, physicsClientId=c)
+        p.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS, physicsClientId=c)
+        if model.search_path:
+            for client in (c, self.twin):
+                p.setAdditionalSearchPath(model.search_path, physicsClientId=client)
+        flags = p.URDF_USE_INERTIA_FROM_FILE          # the URDF's inertias, not PyBullet's guess
+        with quiet():                                 # PyBullet's own warnings about the file
+            self.robot = p.loadURDF(str(model.urdf), useFixedBase=True, flags=flags,
+                                    physicsClientId=c)
+            self._twin_robot = p.loadURDF(str(model.urdf), useFixedBase=True,
+                                          physicsClientId=self.twin)
+
+    def _opening(self, q: float) -> list[float]:
+        """The two finger joint values for an opening q (0 closed, model.open_q wide open)."""
+        return [self.model.sign[side] * q for side in ("l", "r")]
 
     def _index_joints(self) -> None:
         self.joint: dict[str, int] = {}     # joint name -> index
@@ -185,7 +207,7 @@ class Sim:
 
     def _finger_links(self, arm: str | None = None) -> list[int]:
         arms = [arm] if arm else list(baxter.ARMS)
-        return [self.joint[n] for a in arms for n in baxter.finger_joints(a)]
+        return [self.joint[n] for a in arms for n in self.model.fingers(a)]
 
     def close(self) -> None:
         for client in (self.client, self.twin):
@@ -208,7 +230,7 @@ class Sim:
         shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=self.client)
         look = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=self._color(color),
                                    physicsClientId=self.client)
-        self._add(_Object(name, -1, "block", size, size, _grip_height(size, 0.0125)),
+        self._add(_Object(name, -1, "block", size, size, _grip_height(self.model, size, 0.0125)),
                   shape, look, BLOCK_MASS, xy, on)
 
     def add_pyramid(self, name: str, xy: tuple[float, float] | None = None, size: float = 0.045,
@@ -232,7 +254,8 @@ class Sim:
         look = p.createVisualShape(p.GEOM_MESH, vertices=points, indices=faces,
                                    rgbaColor=self._color(color), physicsClientId=self.client)
         # Only the apex is above the palm: 6 mm of air over it is enough.
-        self._add(_Object(name, -1, "pyramid", size, height, _grip_height(height, 0.006)),
+        self._add(_Object(name, -1, "pyramid", size, height,
+                          _grip_height(self.model, height, 0.006)),
                   shape, look, PYRAMID_MASS, xy, on)
 
     def _color(self, color):
@@ -327,10 +350,10 @@ class Sim:
     def between_fingers(self, arm: str) -> list[str]:
         """The objects that touch both fingers of an arm now."""
         touching = []
-        for finger in self._finger_links(arm):
-            bodies = {c[2] for c in p.getContactPoints(bodyA=self.robot, linkIndexA=finger,
-                                                       physicsClientId=self.client)}
-            touching.append(bodies)
+        for links in self._fingertips[arm]:
+            touching.append({c[2] for link in links
+                             for c in p.getContactPoints(bodyA=self.robot, linkIndexA=link,
+                                                         physicsClientId=self.client)})
         both = touching[0] & touching[1]
         return [o.name for o in self.objects.values() if o.body in both]
 
@@ -369,10 +392,20 @@ class Sim:
                                     targetPosition=v, force=effort, maxVelocity=velocity,
                                     physicsClientId=self.client)
 
+    def command_joint(self, name: str, q: float) -> bool:
+        """Drive one joint towards position q (a joint command from outside); False if unknown."""
+        if name not in self.limits:
+            return False
+        lower, upper, effort, velocity = self.limits[name]
+        p.setJointMotorControl2(self.robot, self.joint[name], p.POSITION_CONTROL,
+                                targetPosition=min(max(q, lower), upper), force=effort,
+                                maxVelocity=velocity, physicsClientId=self.client)
+        return True
+
     def _command_fingers(self, arm: str, opening: float, force: float) -> None:
-        for i in self._finger_links(arm):
-            p.setJointMotorControl2(self.robot, i, p.POSITION_CONTROL, targetPosition=opening,
-                                    force=force, maxVelocity=baxter.FINGER_VELOCITY,
+        for i, q in zip(self._finger_links(arm), self._opening(opening)):
+            p.setJointMotorControl2(self.robot, i, p.POSITION_CONTROL, targetPosition=q,
+                                    force=force, maxVelocity=self.model.velocity,
                                     physicsClientId=self.client)
 
     def reach(self, arm: str, xyz, timeout: float = 4.0, tol: float = 0.015,
@@ -441,7 +474,7 @@ class Sim:
 
     def open(self, arm: str, max_steps: int = HZ) -> None:
         """Open the fingers wide (no check: an open hand holds nothing)."""
-        self._command_fingers(arm, baxter.FINGER_OPEN, baxter.FINGER_EFFORT)
+        self._command_fingers(arm, self.model.open_q, self.model.effort)
         self._settle_fingers(arm, max_steps)
 
     def grasp(self, arm: str) -> SkillResult:
@@ -549,3 +582,4 @@ class Sim:
         if name is None:
             return SkillResult(False, f"the {arm} hand holds nothing")
         return self.place(arm, (xy[0], xy[1], TABLE_TOP + self.objects[name].height / 2))
+

@@ -4,9 +4,19 @@
 # at .venv/.  Idempotent; each step checks before it acts, so a second run
 # takes a second or two.  It never edits the system's apt sources.
 #
-#   scripts/setup.sh            # set up (used by `make run` and `make test`)
+#   scripts/setup.sh            # set up to run midca (used by scripts/run)
+#   scripts/setup.sh --tests    # and what the tests need too (used by scripts/test):
+#                               # the full Baxter model and a virtual display
 #   MIDCA_PYTHON=python3.12 scripts/setup.sh
 set -euo pipefail
+
+extras=test,bench
+for_tests=
+case "${1:-}" in
+    --tests) for_tests=1; extras=test,bench,full ;;
+    "") ;;
+    *) printf 'setup: unknown option %s (known: --tests)\n' "$1" >&2; exit 2 ;;
+esac
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 venv=$root/.venv
@@ -114,15 +124,22 @@ if [ ! -x "$venv/bin/python" ]; then
     "$python" -m venv "$venv" >/dev/null 2>&1 \
         || { apt_install python3-venv; rm -rf "$venv"; "$python" -m venv "$venv"; }
 fi
-# Reinstall only when the dependencies or the SWI-Prolog in use changed.
+# Reinstall only when the dependencies, the SWI-Prolog in use or the extras changed
+# (a set-up for the tests has everything a plain one needs).
 stamp=$venv/.midca-setup
 want="$(sha256sum "$root/pyproject.toml" | cut -c1-16) $swi_home"
-if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ] || ! "$venv/bin/python" -c 'import midca' 2>/dev/null; then
-    say "installing midca and its Python packages into .venv/"
+have=$(cat "$stamp" 2>/dev/null || true)
+if { [ "$have" != "$want $extras" ] && [ "$have" != "$want test,bench,full" ]; } \
+        || ! "$venv/bin/python" -c 'import midca' 2>/dev/null; then
+    say "installing midca and its Python packages ($extras) into .venv/"
     # janus-swi finds the SWI-Prolog to build against through `swipl` on PATH.
     PATH=$(dirname "$swipl"):$PATH "$venv/bin/pip" install -q --disable-pip-version-check \
-        -e "$root[test,bench]" || die "pip install failed"
-    echo "$want" > "$stamp"
+        -e "$root[$extras]" || die "pip install failed"
+    echo "$want $extras" > "$stamp"
+fi
+# The tests open the simulation's window on a virtual X display.
+if [ -n "$for_tests" ]; then
+    command -v xvfb-run >/dev/null && command -v xauth >/dev/null || apt_install xvfb xauth
 fi
 # Where the package finds its SWI-Prolog at run time, without sourcing anything.
 echo "$swi_home" > "$venv/midca-swi-home"
