@@ -69,7 +69,10 @@ class Perceive(Phase):
     writes = ("state", "discrepancies", "cycle", "inbox")
 
     def run(self, mem, ctx):
+        """This cycle's messages into the inbox, then the state and what differs from the expected."""
         mem.set("cycle", ctx.cycle)
+        inbox = ctx.world.receive()
+        mem.set("inbox", inbox)
         state = frozenset(ctx.world.observe())
         expected = mem.get("expected")
         if expected is None:
@@ -82,8 +85,10 @@ class Perceive(Phase):
                          [*(f"not({a})" for a in gone), *new])
         mem.set("state", state)
         mem.set("discrepancies", found)
-        mem.set("inbox", {})
-        return {"atoms": len(state), "discrepancy": found}
+        out = {"atoms": len(state), "discrepancy": found}
+        if inbox:           # counts for the trace, not the messages; none: the trace as before
+            out["messages"] = {topic: len(messages) for topic, messages in inbox.items()}
+        return out
 
 
 # --- Interpret: note, assess, guide (β) --------------------------------------------

@@ -20,6 +20,10 @@ class SimWorld:
         self.rng = random.Random(seed)
         self.events: list[tuple[int, str]] = []     # (cycle, event) that happened
 
+    def receive(self) -> dict[str, list]:
+        """Messages that arrived since the last call, by topic: none, nothing sends this world any."""
+        return {}
+
     def observe(self) -> frozenset:
         return self.state
 
