@@ -53,7 +53,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     console = verb("console", "step the agent a phase at a time and look into its memory, "
                               "trace and goals",
-                   ["midca console", "midca console --strategy statistical --fire-prob 0.5"])
+                   ["midca console", "midca console --strategy statistical --fire-prob 0.5",
+                    "midca console --robot sim --gui"])
     _agent_options(console)
 
     tr = verb("trace", "summarise a trace written by midca run --trace, or show its records",
@@ -65,13 +66,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     robot = verb("robot", "run the simulated Baxter as a ROS 2 node of its own (topics in "
                           "robot/README.md); it stops by itself after --max-seconds",
-                 ["midca robot sim", "midca robot sim --fail-skill grasp --max-seconds 120"])
+                 ["midca robot sim", "midca robot sim --gui --model full",
+                  "midca robot sim --fail-skill grasp --pose-noise 0.003 --max-seconds 120"])
     robot.add_argument("what", choices=["sim"], help="sim: the simulated Baxter in PyBullet")
     robot.add_argument("--domain", default="arsonist", help="whose start state to lay out (default: arsonist)")
-    robot.add_argument("--seed", type=int, default=0)
+    robot.add_argument("--seed", type=int, default=0, help="for the layout and the faults (default 0)")
     robot.add_argument("--max-seconds", type=float, default=600.0, help="wall time to run (default 600)")
-    robot.add_argument("--drop-prob", type=float, default=0.0, help="probability a picked block drops")
-    robot.add_argument("--fail-skill", help="a skill that always fails (fault injection)")
+    _robot_sim_options(robot, "")
 
     exp = verb("experiment", "run an experiment of the paper: `fire` is Figure 4, score against "
                              "fire probability (0 to 0.9) for each strategy",
@@ -150,27 +151,71 @@ def _agent_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--robot", choices=["sim", "ros"],
                    help="act through a robot node: sim starts `midca robot sim` (and stops it), "
                         "ros connects to one already running")
+    _robot_sim_options(p, "with --robot sim: ")
+
+
+def _robot_sim_options(p: argparse.ArgumentParser, when: str) -> None:
+    """The simulated robot's options, for `midca robot sim` and for `--robot sim`."""
+    from midca.robot.models import NAMES
+    p.add_argument("--model", choices=NAMES, default="simple",
+                   help=f"{when}the Baxter model: simple (primitive shapes, the default) or full "
+                        "(meshes; needs the optional package example-robot-data)")
+    p.add_argument("--gui", action="store_true", help=f"{when}show the simulation in a window")
+    p.add_argument("--pose-noise", type=float, default=0.0, metavar="METRES",
+                   help=f"{when}standard deviation of the noise on the object poses the robot "
+                        "reports (default 0)")
     p.add_argument("--drop-prob", type=float, default=0.0,
-                   help="with --robot sim: probability that the robot drops a picked block")
-    p.add_argument("--fail-skill", help="with --robot sim: a skill the robot always fails")
+                   help=f"{when}probability that the robot drops a picked block (default 0)")
+    p.add_argument("--fail-skill", help=f"{when}a skill the robot always fails (fault injection)")
+
+
+def _check_robot_sim_options(args) -> None:
+    if not 0 <= args.drop_prob <= 1:
+        raise UsageError("--drop-prob must be between 0 and 1")
+    if not 0 <= args.pose_noise <= 0.05:
+        raise UsageError("--pose-noise must be between 0 and 0.05 (metres)")
+    from midca.robot.node import SKILLS
+    if args.fail_skill is not None and args.fail_skill not in SKILLS:
+        raise UsageError(f"unknown skill {args.fail_skill!r} for --fail-skill; known: {', '.join(SKILLS)}")
 
 
 @contextlib.contextmanager
-def _robot(args):
-    """The robot node's process (for --robot sim) and a bus to it; the node stops on exit."""
+def _robot(args, node_seconds: float):
+    """(bus, alive): a bus to the robot node, and whether the node's process (started here
+    for --robot sim) still runs; the node stops on exit.
+
+    The node lives at most `node_seconds`.  When the connection is lost because the node
+    exited, the error says so, with the last line the node wrote on its standard error.
+    """
     import subprocess
+    import tempfile
     from midca.robot import transport
+    from midca.robot.world import RobotLost
     child = None
+    log = tempfile.TemporaryFile("w+")
     if args.robot == "sim":
-        command = [sys.executable, "-m", "midca", "robot", "sim", "--domain", args.domain,
-                   "--seed", str(args.seed), "--max-seconds", str(60 + 10 * args.cycles),
-                   "--drop-prob", str(args.drop_prob)]
+        _check_robot_sim_options(args)
+        _robot_model_ready(args.model, args.gui)
+        from midca.agent import scenario_folder
+        world = scenario_folder(args.scenario or args.domain)
+        command = [sys.executable, "-m", "midca", "robot", "sim", "--domain", str(world),
+                   "--seed", str(args.seed), "--max-seconds", str(node_seconds),
+                   "--drop-prob", str(args.drop_prob), "--pose-noise", str(args.pose_noise),
+                   "--model", args.model] + (["--gui"] if args.gui else [])
         if args.fail_skill:
             command += ["--fail-skill", args.fail_skill]
-        child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=log)
     try:
         with transport.Bus() as bus:
-            yield bus
+            try:
+                yield bus, (lambda: child is None or child.poll() is None)
+            except RobotLost as e:
+                if child is None or child.poll() is None:
+                    raise
+                log.seek(0)
+                said = [line for line in log.read().splitlines() if line.strip()][-1:]
+                raise RobotLost(f"{e} (the robot node exited with code {child.returncode}"
+                                + (f": {said[0]}" if said else "") + ")") from None
     finally:
         if child is not None:
             child.terminate()
@@ -178,15 +223,16 @@ def _robot(args):
                 child.wait(timeout=10)
             except subprocess.TimeoutExpired:
                 child.kill()
+        log.close()
 
 
-def _agent(args, trace_out=None, bus=None):
+def _agent(args, trace_out=None, robot=None):
     from midca.agent import Agent
     if not 0 <= args.fire_prob <= 1:
         raise UsageError("--fire-prob must be between 0 and 1")
     if args.cycles < 1:
         raise UsageError("--cycles must be at least 1")
-    if bus is None:
+    if robot is None:
         return Agent.for_scenario(args.scenario or args.domain, args.strategy, args.fire_prob,
                                   args.seed, not args.no_meta, trace_out, args.planner)
     from midca.domain import Domain, Problem
@@ -194,8 +240,9 @@ def _agent(args, trace_out=None, bus=None):
     from midca.robot.world import RobotWorld
     folder = scenario_folder(args.scenario or args.domain)
     domain = Domain.load(folder)
+    bus, alive = robot
     world = RobotWorld(domain, Problem.load(folder / "problems" / "start.pl").init, bus)
-    world.wait_ready()
+    world.wait_ready(alive=alive)
     return Agent(domain, world, args.strategy, not args.no_meta, args.planner, trace_out)
 
 
@@ -250,15 +297,16 @@ def cmd_run(args) -> int:
     if trace_path and trace_path.exists() and not args.force:
         raise UsageError(f"{trace_path} exists; not overwriting it (use --force)")
     from midca.robot.world import RobotLost
-    with (trace_path.open("w") if trace_path else contextlib.nullcontext()) as out, \
-            (_robot(args) if args.robot else contextlib.nullcontext()) as bus:
-        agent = _agent(args, out, bus)
-        try:
+    agent = None
+    try:
+        with (trace_path.open("w") if trace_path else contextlib.nullcontext()) as out, \
+                (_robot(args, 60 + 10 * args.cycles) if args.robot else contextlib.nullcontext()) as robot:
+            agent = _agent(args, out, robot)
             summary = agent.run(args.cycles)
-        except RobotLost as e:
-            print(f"midca run: {e}; stopped at cycle {agent.cycle}"
-                  + (f", trace saved in {trace_path}" if trace_path else ""), file=sys.stderr)
-            return 1
+    except RobotLost as e:
+        print(f"midca run: {e}" + (f"; stopped at cycle {agent.cycle}" if agent else "")
+              + (f", trace saved in {trace_path}" if trace_path and agent else ""), file=sys.stderr)
+        return 1
     if args.json:
         print(json.dumps(summary))
         return 0
@@ -281,9 +329,18 @@ def cmd_run(args) -> int:
     return 0
 
 
+CONSOLE_NODE_SECONDS = 3600      # a console on the robot may sit idle; the node still stops
+
+
 def cmd_console(args) -> int:
     from midca.console import Console
-    return Console(_agent(args)).run()
+    from midca.robot.world import RobotLost
+    try:
+        with (_robot(args, CONSOLE_NODE_SECONDS) if args.robot else contextlib.nullcontext()) as robot:
+            return Console(_agent(args, robot=robot)).run()
+    except RobotLost as e:
+        print(f"midca console: {e}", file=sys.stderr)
+        return 1
 
 
 def cmd_trace(args) -> int:
@@ -312,20 +369,46 @@ def cmd_trace(args) -> int:
     return 0 if chosen else 1
 
 
+def _robot_model_ready(model: str, gui: bool) -> None:
+    """Say now, in one line, why the robot cannot start (rather than from a child process)."""
+    from midca.robot import host, models
+    try:
+        if model == "full":
+            models.full()
+        if gui:
+            host.check_display()
+    except (models.ModelUnavailable, host.GuiUnavailable) as e:
+        raise UsageError(str(e)) from None
+
+
 def cmd_robot(args) -> int:
     from midca.domain import Domain, Problem, resolve_domain
+    _check_robot_sim_options(args)
+    _robot_model_ready(args.model, args.gui)
     domain = Domain.load(args.domain)
     start = Problem.load(resolve_domain(args.domain) / "problems" / "start.pl").init
     towers = domain.towers(start)
     if towers is None:
         raise UsageError(f"domain {domain.name} has no towers/1: nothing to lay out on the table")
-    kinds = {a[len("pyramid("):-1] for a in start if a.startswith("pyramid(")}
-    objects = {}
+    from midca.robot import node
+    try:
+        looks = {a["N"]: a for a in domain.ask(start, "robot_piece(N, S, W, H, C)")}
+    except KbError:
+        raise UsageError(f"domain {domain.name} has no robot_piece/5, which says how its pieces "
+                         "look on the table (see kb/README.md, \"On a robot\")") from None
+    pieces = []
     for tower in towers:
         for below, name in zip([None] + tower[:-1], tower):
-            objects[name] = ("pyramid" if name in kinds else "block", below)
-    from midca.robot import node
-    return node.main(objects, args.seed, args.max_seconds, args.drop_prob, args.fail_skill)
+            if name not in looks:
+                raise UsageError(f"domain {domain.name} says nothing of how {name} looks: "
+                                 f"add robot_piece({name}, Shape, Width, Height, Colour) to its robot.pl")
+            a = looks[name]
+            pieces.append(node.Piece(name, a["S"], float(a["W"]), float(a["H"]), a["C"], below))
+    try:
+        return node.main(pieces, args.seed, args.max_seconds, args.drop_prob, args.fail_skill,
+                         args.model, args.gui, args.pose_noise)
+    except ValueError as e:                   # a piece the simulation cannot lay out
+        raise UsageError(f"domain {domain.name}: {e}") from None
 
 
 def cmd_experiment(args) -> int:

@@ -5,7 +5,7 @@ Topics (ROS names; over DDS each is `rt` + the name):
 | topic | type | direction |
 |---|---|---|
 | /robot/joint_states | sensor_msgs/msg/JointState | published, >= 50 Hz |
-| /robot/objects | std_msgs/msg/String, JSON {"poses": {name: [x, y, z]}, "held": [name]} | published, 10 Hz |
+| /robot/objects | std_msgs/msg/String, JSON {"poses": {name: [x, y, z]}, "held": [name]} | published, 10 Hz; poses noisy under `--pose-noise` |
 | /robot/feedback | std_msgs/msg/String, JSON {id, code, reason} | published per command |
 | /robot/skill | std_msgs/msg/String, JSON {id, skill, args} | subscribed |
 | /robot/limb/left/joint_command, /robot/limb/right/joint_command | baxter_core_msgs/msg/JointCommand | subscribed |
@@ -18,8 +18,7 @@ from __future__ import annotations
 import json
 import random
 import time
-
-import pybullet as p
+from dataclasses import dataclass
 
 from midca.robot import transport as t
 from midca.robot.sim import Sim, SkillResult
@@ -29,12 +28,31 @@ JOINT_PERIOD = 0.015          # seconds between joint states: about 66 Hz
 OBJECT_PERIOD = 0.1
 
 
+@dataclass(frozen=True)
+class Piece:
+    """A piece to lay out on the table (from the domain's robot_piece/5), on `on` or the table."""
+    name: str
+    shape: str            # block or pyramid
+    width: float          # metres
+    height: float
+    colour: str           # a colour name matplotlib knows
+    on: str | None = None
+
+
 class RobotNode:
+    """The node's topics around a `Sim`.
+
+    `pose_noise` is the standard deviation (metres) of Gaussian noise added to each
+    published coordinate: what the robot's camera would get wrong.  Noise and dropped
+    blocks draw from random generators of their own, both seeded by `seed`.
+    """
+
     def __init__(self, sim: Sim, bus, drop_prob: float = 0.0, fail_skill: str | None = None,
-                 seed: int = 0):
+                 seed: int = 0, pose_noise: float = 0.0):
         self.sim, self.bus = sim, bus
         self.rng = random.Random(seed)
-        self.drop_prob, self.fail_skill = drop_prob, fail_skill
+        self.noise = random.Random(f"noise {seed}")
+        self.drop_prob, self.fail_skill, self.pose_noise = drop_prob, fail_skill, pose_noise
         self.joints = bus.publisher("/robot/joint_states", t.JointState_)
         self.objects = bus.publisher("/robot/objects", t.String_)
         self.feedback = bus.publisher("/robot/feedback", t.String_)
@@ -51,10 +69,15 @@ class RobotNode:
             self.joints.publish(t.JointState_(t.Header_(t.Time_.now(), "base"), names, pos, vel, eff))
             self._last_joint = now
         if force or now - self._last_objects >= OBJECT_PERIOD:
-            poses = {name: list(self.sim.pose(name)) for name in self.sim.objects}
+            poses = {name: self.seen(name) for name in self.sim.objects}
             held = [h for h in self.sim.held.values() if h]
             self.objects.publish(t.String_(json.dumps({"poses": poses, "held": held})))
             self._last_objects = now
+
+    def seen(self, name: str) -> list[float]:
+        """Where the robot sees an object: its pose, with noise when asked for."""
+        return [v + self.noise.gauss(0.0, self.pose_noise) if self.pose_noise else v
+                for v in self.sim.pose(name)]
 
     def tell(self, command_id, code: int, reason: str = "") -> None:
         self.feedback.publish(t.String_(json.dumps({"id": command_id, "code": code, "reason": reason})))
@@ -115,10 +138,9 @@ class RobotNode:
         if cmd.mode != t.JointCommand_.POSITION_MODE or len(cmd.names) != len(cmd.command):
             print("robot: ignored a joint command (only position mode, one value a joint)", flush=True)
             return
-        for name, value in zip(cmd.names, cmd.command):
-            if name in self.sim.joint:
-                p.setJointMotorControl2(self.sim.robot, self.sim.joint[name], p.POSITION_CONTROL,
-                                        targetPosition=value, physicsClientId=self.sim.client)
+        unknown = [name for name, q in zip(cmd.names, cmd.command) if not self.sim.command_joint(name, q)]
+        if unknown:
+            print(f"robot: ignored unknown joints in a joint command: {', '.join(unknown[:5])}", flush=True)
 
     def spin(self, max_seconds: float) -> None:
         deadline = time.monotonic() + max_seconds
@@ -133,15 +155,30 @@ SKILLS = AGENT_SKILLS + ("reach", "grasp", "raise", "release", "point", "home", 
                          "place_on", "place_on_table")
 
 
-def main(domain_objects: dict, seed: int = 0, max_seconds: float = 600.0, drop_prob: float = 0.0,
-         fail_skill: str | None = None) -> int:
-    """Run the node: `domain_objects` maps names to kind ('block' or 'pyramid') and, optionally,
-    what each stands on."""
-    with Sim(seed=seed) as sim, t.Bus() as bus:
-        for name, (kind, below) in domain_objects.items():
-            (sim.add_pyramid if kind == "pyramid" else sim.add_block)(name, on=below)
-        node = RobotNode(sim, bus, drop_prob, fail_skill, seed)
+def lay_out(sim: Sim, pieces: list[Piece]) -> None:
+    """Put the pieces on the table, each after the one it stands on."""
+    from matplotlib.colors import to_rgba
+    for piece in pieces:
+        try:
+            rgba = to_rgba(piece.colour)
+        except ValueError:
+            raise ValueError(f"piece {piece.name}: unknown colour {piece.colour!r}") from None
+        if piece.shape == "pyramid":
+            sim.add_pyramid(piece.name, size=piece.width, height=piece.height, color=rgba, on=piece.on)
+        elif piece.shape == "block":
+            sim.add_block(piece.name, size=piece.width, color=rgba, on=piece.on)
+        else:
+            raise ValueError(f"piece {piece.name}: unknown shape {piece.shape!r}; known: block, pyramid")
+
+
+def main(pieces: list[Piece], seed: int = 0, max_seconds: float = 600.0, drop_prob: float = 0.0,
+         fail_skill: str | None = None, model: str = "simple", gui: bool = False,
+         pose_noise: float = 0.0) -> int:
+    """Run the node over the pieces (in an order where each comes after what it stands on)."""
+    with Sim(gui=gui, seed=seed, model=model) as sim, t.Bus() as bus:
+        lay_out(sim, pieces)
+        node = RobotNode(sim, bus, drop_prob, fail_skill, seed, pose_noise)
         node.publish(force=True)
-        print("robot: ready", flush=True)
+        print(f"robot: ready ({model} model, {len(pieces)} pieces)", flush=True)
         node.spin(max_seconds)
     return 0

@@ -96,3 +96,66 @@ def test_a_skill_command_gets_feedback(node):
                         assert "unknown skill 'fly'" in f["reason"]
         assert codes[7] == [1, 2], codes              # in progress, then complete
         assert codes[8] == [1, 3]                     # in progress, then failed
+
+
+def published_views(pose_noise: float, seed: int, n: int = 20) -> tuple[list, dict]:
+    """n object messages a node publishes over a real bus, and the true poses."""
+    from midca.robot import transport as t
+    from midca.robot.node import RobotNode
+    from midca.robot.sim import Sim
+    with Sim(seed=0) as sim, t.Bus(DOMAIN + 1) as bus:
+        for name in "abc":
+            sim.add_block(name, size=0.035)
+        sim.step(120)
+        listener = bus.subscription("/robot/objects", t.String_)
+        node = RobotNode(sim, bus, seed=seed, pose_noise=pose_noise)
+        assert listener.wait_for_publishers(1, timeout=5)
+        views, deadline = [], time.monotonic() + 10
+        while len(views) < n and time.monotonic() < deadline:
+            node.publish(force=True)
+            listener.wait(0.2)
+            views += [json.loads(m.data)["poses"] for m in listener.take()]
+        return views[:n], {name: sim.pose(name) for name in "abc"}
+
+
+def test_object_poses_carry_seeded_noise_of_the_asked_size():
+    import numpy as np
+    views, truth = published_views(0.01, seed=3)
+    errors = np.array([np.subtract(v[name], truth[name]) for v in views for name in truth])
+    assert len(views) == 20
+    assert 0.006 < errors.std() < 0.014                    # sigma 1 cm, 180 draws
+    assert abs(errors.mean()) < 0.004
+    again, _ = published_views(0.01, seed=3)
+    assert again == views                                  # the same seed, the same noise
+    other, _ = published_views(0.01, seed=4)
+    assert other != views
+    exact, truth = published_views(0.0, seed=3, n=3)
+    assert all(v[name] == pytest.approx(truth[name], abs=1e-9) for v in exact for name in truth)
+
+
+def test_a_baxter_joint_command_moves_the_arm_and_a_bad_one_is_ignored(node):
+    from midca.robot import transport as t
+    with t.Bus(DOMAIN) as bus:
+        left = bus.publisher("/robot/limb/left/joint_command", t.JointCommand_)
+        states = bus.subscription("/robot/joint_states", t.JointState_)
+        assert left.wait_for_subscribers(1, timeout=10)
+
+        def joint(name: str, wait: float) -> float:
+            deadline, last = time.monotonic() + wait, None
+            while time.monotonic() < deadline:
+                states.wait(0.2)
+                for m in states.take():
+                    last = m.position[list(m.name).index(name)]
+            return last
+
+        e0 = joint("left_e0", 1.0)
+        left.publish(t.JointCommand_(mode=t.JointCommand_.VELOCITY_MODE, command=[0.5],
+                                     names=["left_e0"]))       # not position mode: ignored
+        assert joint("left_e0", 1.5) == pytest.approx(e0, abs=0.01)
+        left.publish(t.JointCommand_(mode=t.JointCommand_.POSITION_MODE, command=[0.3, e0 - 0.4],
+                                     names=["left_s0", "left_e0"]))
+        assert joint("left_s0", 3.0) == pytest.approx(0.3, abs=0.02)
+        assert joint("left_e0", 0.5) == pytest.approx(e0 - 0.4, abs=0.02)
+    node.kill()
+    log = node.stdout.read()
+    assert "ignored a joint command (only position mode" in log

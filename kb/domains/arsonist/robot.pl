@@ -3,10 +3,39 @@
   - perceived(+Poses, +Held, -Atoms): the state atoms the robot's view gives,
     from pose(Name, X, Y, Z) terms (metres) and the names of held pieces;
   - robot_skills(+Action, -Skills): the robot commands that carry an action
-    out, each [Name, Args]; an action with none is done without the robot.
+    out, each [Name, Args]; an action with none is done without the robot;
+  - robot_piece(?Name, -Shape, -Width, -Height, -Colour): how a piece of the
+    state looks on the robot's table.
 */
 
-% A piece sits on another when it is right above it, one piece higher.
+%!  robot_piece(?Name, -Shape, -Width, -Height, -Colour) is nondet.
+%
+%   Shape is block or pyramid, Width and Height are in metres, Colour is a
+%   colour name (as matplotlib knows them).  3.5 cm pieces fit both grippers:
+%   the electric gripper of the full Baxter model opens to 4.6 cm.
+robot_piece(X, pyramid, 0.035, 0.045, Colour) :-
+    pyramid(X),
+    piece_colour(X, Colour).
+robot_piece(X, block, 0.035, 0.035, Colour) :-
+    block(X),
+    piece_colour(X, Colour).
+
+piece_colour(X, Colour) :-
+    (   colour(X, C)
+    ->  Colour = C
+    ;   Colour = grey
+    ).
+
+colour(a, red).
+colour(b, royalblue).
+colour(c, forestgreen).
+colour(d, gold).
+
+%!  perceived(+Poses, +Held, -Atoms) is det.
+%
+%   A piece is on another when it is right above it, resting on its top; on
+%   the table when its bottom is at the table top (z = -0.10).  Heights come
+%   from robot_piece/5; 1.2 cm of slack absorbs settling and camera noise.
 perceived(Poses, Held, Atoms) :-
     findall(A, perceived_atom(Poses, Held, A), Atoms0),
     sort(Atoms0, Atoms).
@@ -17,14 +46,21 @@ perceived_atom(_, [], handempty).
 perceived_atom(Poses, Held, on(X, Y)) :-
     member(pose(X, XX, XY, XZ), Poses), \+ memberchk(X, Held),
     member(pose(Y, YX, YY, YZ), Poses), X \== Y,
-    abs(XX - YX) < 0.03, abs(XY - YY) < 0.03,
-    D is XZ - YZ, D > 0.02, D < 0.08.
+    abs(XX - YX) < 0.02, abs(XY - YY) < 0.02,
+    height(X, HX), height(Y, HY),
+    abs(XZ - YZ - (HX + HY) / 2) < 0.012.
 perceived_atom(Poses, Held, ontable(X)) :-
     member(pose(X, _, _, Z), Poses), \+ memberchk(X, Held),
-    Z < -0.06.                                   % the table top is at -0.10
+    height(X, H), table_top(T),
+    abs(Z - H / 2 - T) < 0.012.
 perceived_atom(Poses, Held, clear(X)) :-
     member(pose(X, _, _, _), Poses), \+ memberchk(X, Held),
     \+ perceived_atom(Poses, Held, on(_, X)).
+
+height(X, H) :-
+    robot_piece(X, _, _, H, _).
+
+table_top(-0.10).
 
 robot_skills(pickup(X), [[pickup, [X]]]).
 robot_skills(unstack(X, _), [[pickup, [X]]]).

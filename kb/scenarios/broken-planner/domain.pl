@@ -8,3 +8,4 @@ agent goes on building towers.
 */
 :- include(kb('domains/arsonist/domain.pl')).
 :- include(kb('domains/arsonist/experiment.pl')).
+:- include(kb('domains/arsonist/robot.pl')).           % for --robot sim|ros
