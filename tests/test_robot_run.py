@@ -59,12 +59,13 @@ def test_a_skill_that_always_fails_makes_the_agent_plan_again_not_crash(tmp_path
 
 
 def test_a_robot_node_that_dies_is_reported_within_5_seconds(tmp_path):
+    # More cycles than the node's 8 s can serve, however fast the cycles go.
     node = subprocess.Popen([str(MIDCA), "robot", "sim", "--max-seconds", "8"], cwd=tmp_path, env=ENV,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         started = time.monotonic()
         r = subprocess.run([str(MIDCA), "run", "--robot", "ros", "--strategy", "exogenous",
-                            "--fire-prob", "0", "--cycles", "400", "--trace", "t.jsonl"],
+                            "--fire-prob", "0", "--cycles", "100000", "--trace", "t.jsonl"],
                            capture_output=True, text=True, cwd=tmp_path, env=ENV, timeout=120)
     finally:
         node.kill()
@@ -93,3 +94,16 @@ def dropped_and_achieved(tmp_path):
     achieved = [(g["cycle"], g["goal"]) for g in json.loads(r.stdout)["goals"] if g["op"] == "achieve"]
     later = [goal for cycle, goal in achieved if cycle > drops[0]["cycle"]]
     assert any(goal[0].startswith(f"on({block},") for goal in later), (block, achieved)
+
+
+def test_the_console_steps_the_agent_on_the_simulated_robot(tmp_path):
+    r = subprocess.run([str(MIDCA), "console", "--robot", "sim", "--strategy", "exogenous",
+                        "--fire-prob", "0"], input="\nskip 5\nshow\nmemory inbox\nquit\n",
+                       capture_output=True, text=True, cwd=tmp_path, env=ENV, timeout=180)
+    assert r.returncode == 0, r.stderr
+    out = r.stdout
+    assert '"messages": {"/robot/objects": 1}' in out.splitlines()[0]   # seen through the topic
+    assert "cycle 5: score" in out                              # whole cycles ran
+    towers = out.split("cycle 5: score")[1]
+    assert towers.index("[c]") < towers.index("[b]") < towers.index("[a]")   # c on b, built
+    assert out.split("inbox = ")[1].startswith('{"/robot/objects": [{"poses": {')
