@@ -91,11 +91,15 @@ class MetaLevel:
         self.plan: list[str] = []
         self.actions: list[dict] = []
         self.pursuit = (None, 0)                # (goal, since cycle)
+        self.failed = (None, set())             # (goal, the planners that reached an impasse on it)
         self.enabled = True
 
     # -- the meta state: trace facts about the object level's components --------------
     def state(self, record: Record | None = None) -> frozenset:
-        facts = {f"planner({p})" for p in self.control.planners} | {f"in_use({self.control.planner()})"}
+        in_use = self.control.planner()
+        facts = {f"planner({p})" for p in self.control.planners} | {f"in_use({in_use})"}
+        untried = set(self.control.planners) - {in_use} - self.failed[1]
+        facts.add("alternative_planner" if untried else "no_planner_left")
         if record is not None and record.phase == "plan" and record.outputs.get("timed_out"):
             facts.add(f"timed_out({record.outputs.get('planner')})")
         if "unattainable" in self.beliefs and self.control.weaker_goal() is not None:
@@ -108,8 +112,13 @@ class MetaLevel:
         out = record.outputs
         if record.phase == "plan" and out.get("goal") is not None:
             facts.add("goal_selected")
+            goal = tuple(out["goal"])
+            if goal != self.failed[0]:
+                self.failed = (goal, set())
             if "plan" in out or "kept" in out:
                 facts.add("plan_found")
+            elif not out.get("timed_out"):              # out of time says nothing of the goal
+                self.failed[1].add(out.get("planner"))
         if record.phase == "interpret" and "explained" in out:
             facts.add("discrepancy")
             if out["explained"]:

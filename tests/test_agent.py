@@ -201,6 +201,17 @@ def test_a_stalled_goal_with_a_weaker_one_is_transformed(domain_copy):
     assert agent.memory.get("current") == ("on(d,a)",)
 
 
+def test_a_goal_no_planner_reaches_is_given_up_after_each_planner_tried_once():
+    agent = Agent.for_scenario("arsonist", strategy="exogenous", fire_prob=0.0, seed=0)
+    agent.memory.get("goals").formulate(("on(a,d)",), 9, "exogenous", "a block on the roof", 0)
+    agent.run(3)
+    actions = [(m["cycle"], m["action"]) for m in agent.metalevel.actions]
+    # The HTN planner is blamed first; when the ASP planner fails too, the goal is.
+    assert actions == [(1, "replace(htn,asp)"), (2, "drop_goal")]
+    dropped = [g for g in agent.memory.get("goals").log if g["op"] == "drop"]
+    assert dropped[0]["goal"] == ["on(a,d)"] and dropped[0]["cycle"] == 2
+
+
 def test_a_user_adds_a_phase_of_their_own():
     from midca.phases import Phase
 

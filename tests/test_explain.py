@@ -57,6 +57,16 @@ def test_table_1_meta_level(meta):
     assert "in_use(asp)" in validate(meta, believed, fix.actions, [goal.goal]).transition.state
 
 
+def test_once_every_planner_has_failed_on_a_goal_the_goal_is_out_of_reach(meta):
+    trace = ["planner(htn)", "planner(asp)", "in_use(asp)", "no_planner_left"]
+    result = explain(meta, trace, expected=["plan_found"], observed=["not(plan_found)"], limit=5)
+    assert [e.hypotheses for e in result] == [(("unattainable", 2),)]   # no planner to blame
+    assert result[0].step_for("not(plan_found)").rule == "dead_end"
+    [goal] = result[0].goals
+    fix = plan(meta, frozenset(trace) | {"unattainable"}, [goal.goal])
+    assert list(fix.actions) == ["drop_goal"]
+
+
 def test_one_fire_an_accident_ranks_first_an_arsonist_second(arsonist):
     result = explain(arsonist, AT_LARGE, ["clear(a)"], ["not(clear(a))"])
     assert [e.hypotheses for e in result] == [
@@ -121,7 +131,7 @@ def test_an_explanation_may_contradict_no_observation(domain_copy):
 
 
 def test_a_planner_that_ran_out_of_time_is_too_slow(meta):
-    trace = ["planner(htn)", "planner(asp)", "in_use(htn)", "timed_out(htn)"]
+    trace = ["planner(htn)", "planner(asp)", "in_use(htn)", "timed_out(htn)", "alternative_planner"]
     result = explain(meta, trace, ["plan_found"], ["not(plan_found)"])
     assert [e.hypotheses for e in result] == [(("too_slow(htn)", 1),), (("flawed_behavior(htn)", 2),)]
     assert [g.goal for g in result[0].goals] == ["not(too_slow(htn))"]

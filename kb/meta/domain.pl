@@ -20,6 +20,8 @@ predicate(missing_knowledge).          % the domain's patterns lack a cause
 predicate(progress).                   % the current goal comes nearer
 predicate(unattainable).               % the current goal cannot be achieved
 predicate(weaker_known).               % the object domain knows a weaker goal for it
+predicate(alternative_planner).        % a planner not in use has yet to fail on the current goal
+predicate(no_planner_left).            % ... or every planner has
 
 % --- operators ------------------------------------------------------------
 operator(replace(Old, New),             % put another planner in the Plan phase

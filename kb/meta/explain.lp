@@ -4,8 +4,13 @@
 % Output: abducible/2, cause/2, if/2, requires/2, symptom/2 and counter/3.
 %
 % Expected a plan, observed none: an impasse, explained by the planner's
-% flawed behaviour; by its slowness when it ran out of time.  A discrepancy
-% that stayed unexplained is explained by missing knowledge.
+% flawed behaviour while another planner has not failed on the same goal; by
+% the goal's being out of reach once every planner has; by its slowness when
+% it ran out of time.  A discrepancy that stayed unexplained is explained by
+% missing knowledge.
+%
+% Input also: alternative_planner or no_planner_left, from the trace: whether
+% a planner other than the one in use has yet to fail on the current goal.
 
 % --- symptoms: names for what was observed -------------------------------------
 symptom(impasse, neg(plan_found)).
@@ -14,6 +19,7 @@ symptom(unexplained, neg(discrepancy_explained)).
 % --- abducibles -------------------------------------------------------------------
 abducible(flawed_behavior(P), 2) :- planner(P).
 requires(flawed_behavior(P), in_use(P)) :- planner(P).
+requires(flawed_behavior(P), alternative_planner) :- planner(P).
 abducible(too_slow(P), 1) :- planner(P).
 requires(too_slow(P), timed_out(P)) :- planner(P).
 abducible(missing_knowledge, 1).
@@ -33,9 +39,12 @@ counter(neg(flawed_behavior(P)), flawed_behavior(P), 5) :- planner(P).   % repla
 counter(neg(too_slow(P)), too_slow(P), 5) :- planner(P).                 % a faster one, or more time
 counter(neg(missing_knowledge), missing_knowledge, 4).                    % learn the missing cause
 
-% --- a goal pursued too long without progress -----------------------------------------
+% --- a goal out of reach: pursued too long, or no planner left to try ------------------
 symptom(stalled, neg(progress)).
 abducible(unattainable, 2).
 cause(stuck, neg(progress)).
 if(stuck, unattainable).
+cause(dead_end, neg(plan_found)).
+if(dead_end, unattainable).
+if(dead_end, no_planner_left).
 counter(neg(unattainable), unattainable, 3).                              % give the goal up
