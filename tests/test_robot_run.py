@@ -81,19 +81,26 @@ def test_a_block_dropped_in_transit_is_noticed_and_the_goal_still_achieved(tmp_p
 
 
 def dropped_and_achieved(tmp_path):
-    # With seed 15 the robot's draws drop the second block it picks up: c, on its way to b.
-    r = run("--cycles", "25", "--seed", "15", "--drop-prob", "0.5", "--trace", "t.jsonl", "--force",
+    # The node draws once per successful pickup; with seed 229 its draws at p = 0.5 keep the
+    # first block, drop the second (c, in the first tower's plan) and keep the next six.
+    r = run("--cycles", "14", "--seed", "229", "--drop-prob", "0.5", "--trace", "t.jsonl", "--force",
             "--json", tmp_path=tmp_path)
     assert r.returncode == 0, r.stderr
     records = [json.loads(line) for line in (tmp_path / "t.jsonl").read_text().splitlines()]
     drops = [rec for rec in records if rec["phase"] == "perceive" and rec["outputs"]["discrepancy"]
              and any(o.startswith("not(holding(") for o in rec["outputs"]["discrepancy"][1])]
     assert drops, "no dropped block was noticed"
-    dropped = drops[0]["outputs"]["discrepancy"][1]
-    block = next(o for o in dropped if o.startswith("not(holding("))[len("not(holding("):-2]
+    drop = drops[0]
+    # The goal the agent was pursuing when the block fell ...
+    pursued = [rec["outputs"]["selected"] for rec in records if rec["phase"] == "intend"
+               and rec["index"] < drop["index"] and rec["outputs"].get("selected")][-1]
+    # ... is planned for again, from the state as perceived after the drop ...
+    replans = [rec for rec in records if rec["phase"] == "plan" and rec["index"] > drop["index"]
+               and rec["outputs"].get("goal") == pursued and "plan" in rec["outputs"]]
+    assert replans, f"no new plan for {pursued} after the drop"
+    # ... and achieved.
     achieved = [(g["cycle"], g["goal"]) for g in json.loads(r.stdout)["goals"] if g["op"] == "achieve"]
-    later = [goal for cycle, goal in achieved if cycle > drops[0]["cycle"]]
-    assert any(goal[0].startswith(f"on({block},") for goal in later), (block, achieved)
+    assert any(cycle >= drop["cycle"] and goal == pursued for cycle, goal in achieved), (pursued, achieved)
 
 
 def test_the_console_steps_the_agent_on_the_simulated_robot(tmp_path):
