@@ -91,7 +91,9 @@ class RobotNode:
 
     def stack(self, below: str) -> SkillResult:
         arm = self.holding_arm()
-        return self.sim.place_on(arm, below) if arm else SkillResult(False, "the hands hold nothing")
+        if arm is None:
+            return SkillResult(False, "the hands hold nothing")
+        return self._then_home(arm, self.sim.place_on(arm, below))
 
     def putdown(self) -> SkillResult:
         arm = self.holding_arm()
@@ -99,7 +101,14 @@ class RobotNode:
             return SkillResult(False, "the hands hold nothing")
         name = self.sim.held[arm]
         spot = self.sim._free_spot(self.sim.objects[name].width)
-        return self.sim.place_on_table(arm, spot)
+        return self._then_home(arm, self.sim.place_on_table(arm, spot))
+
+    def _then_home(self, arm: str, placed: SkillResult) -> SkillResult:
+        """After putting a piece down, the hand goes home: left hovering over the piece, it
+        is in the way of the other hand bringing the next piece there."""
+        if not placed:
+            return placed
+        return self.sim.home(arm)
 
     def run_skill(self, command: dict) -> SkillResult:
         name, args = command.get("skill"), command.get("args", [])

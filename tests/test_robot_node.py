@@ -1,6 +1,7 @@
 """The robot node as a separate process, heard over loopback by plain Cyclone DDS."""
 
 import json
+import math
 import os
 import subprocess
 import time
@@ -159,3 +160,26 @@ def test_a_baxter_joint_command_moves_the_arm_and_a_bad_one_is_ignored(node):
     node.kill()
     log = node.stdout.read()
     assert "ignored a joint command (only position mode" in log
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_the_agents_skills_build_the_first_towers_with_either_arm(seed):
+    # Each piece is picked by the arm on its side, so pieces cross between the hands; a hand
+    # left hovering over the tower used to knock the pyramid off when the other brought it.
+    from midca.robot import transport as t
+    from midca.robot.node import Piece, RobotNode, lay_out
+    from midca.robot.sim import HZ, Sim
+    s = 0.035
+    with Sim(seed=seed) as sim, t.Bus(DOMAIN + 2) as bus:
+        lay_out(sim, [Piece("a", "block", s, s, "red"), Piece("b", "block", s, s, "blue", on="a"),
+                      Piece("d", "pyramid", s, 0.045, "gold", on="b"), Piece("c", "block", s, s, "green")])
+        node = RobotNode(sim, bus, seed=seed)
+        steps = [("pickup", "d"), ("putdown",), ("pickup", "c"), ("stack", "b"),
+                 ("pickup", "d"), ("stack", "c")]
+        for name, *args in steps:
+            result = getattr(node, name)(*args)
+            assert result.ok, (name, args, result.reason)
+        sim.step(HZ)                                                 # a second later
+        (ax, ay, az), (dx, dy, dz) = sim.pose("a"), sim.pose("d")
+        assert math.hypot(dx - ax, dy - ay) < 0.03                   # one tower: d on c on b on a
+        assert dz - az == pytest.approx(2 * s + s / 2 + 0.045 / 2, abs=0.01)
