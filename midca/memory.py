@@ -33,6 +33,7 @@ KEYS = [
     Key("exogenous_next", "goals", "how many exogenous goals have been given so far"),
     Key("plan", "plans", "the remaining actions of the current plan"),
     Key("plan_for", "plans", "the goal the stored plan is for"),
+    Key("skills", "plans", "the robot skills of each remaining action ([]: the operators do it)"),
     Key("last_plan", "plans", "what the last Plan phase did: plan, impasse, kept, none"),
     Key("score", "evaluate", "points so far"),
     Key("towers", "evaluate", "towers completed"),

@@ -209,7 +209,7 @@ class Intend(Phase):
 class Plan(Phase):
     name = "plan"
     reads = ("current", "state", "plan", "plan_for", "planner")
-    writes = ("plan", "plan_for", "last_plan")
+    writes = ("plan", "plan_for", "last_plan", "skills")
     after = ("intend",)
 
     def run(self, mem, ctx):
@@ -227,6 +227,7 @@ class Plan(Phase):
                       planner=planner)
         if isinstance(result, Impasse):
             mem.set("plan", [])
+            mem.set("skills", [])
             mem.set("plan_for", None)
             timed_out = "wall time" in result.reason or "search nodes" in result.reason
             mem.set("last_plan", "timeout" if timed_out else "impasse")
@@ -235,15 +236,22 @@ class Plan(Phase):
         mem.set("plan", list(result.actions))
         mem.set("plan_for", goal)
         mem.set("last_plan", "plan")
-        return {"goal": list(goal), "plan": list(result.actions), "planner": planner}
+        out = {"goal": list(goal), "plan": list(result.actions), "planner": planner}
+        # Operationalise: each action as the world's skills (a robot's; none for the built-in
+        # world, where the operators carry actions out).
+        skills = [ctx.world.operationalise(a) for a in result.actions]
+        mem.set("skills", skills)
+        if any(skills):
+            out["skills"] = skills
+        return out
 
 
 # --- Act (γ) -------------------------------------------------------------------------------
 
 class Act(Phase):
     name = "act"
-    reads = ("plan", "state", "actions")
-    writes = ("plan", "expected", "actions")
+    reads = ("plan", "state", "actions", "skills")
+    writes = ("plan", "expected", "actions", "skills")
     after = ("plan",)
 
     def run(self, mem, ctx):
@@ -252,7 +260,10 @@ class Act(Phase):
             mem.set("expected", mem.get("state"))
             return {"action": None}
         action, rest = steps[0], steps[1:]
-        t = ctx.world.act(action)
+        skills = mem.get("skills") or []
+        aligned = len(skills) == len(steps)          # else the world operationalises it now
+        t = ctx.world.act(action, skills[0] if aligned else None)
+        mem.set("skills", skills[1:] if aligned else [])
         mem.set("actions", (mem.get("actions") or []) + [action])
         if not t.ok:                               # the world refused: plan again next cycle
             mem.set("plan", [])

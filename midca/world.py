@@ -27,7 +27,11 @@ class SimWorld:
     def observe(self) -> frozenset:
         return self.state
 
-    def act(self, action: str) -> Transition:
+    def operationalise(self, action: str) -> list:
+        """The skills that carry an action out: none here, the operators do it."""
+        return []
+
+    def act(self, action: str, skills=None) -> Transition:
         t = self.domain.apply(self.state, [action])
         if t.ok:
             self.state = t.state

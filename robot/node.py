@@ -21,7 +21,7 @@ import time
 from dataclasses import dataclass
 
 from midca.robot import transport as t
-from midca.robot.sim import Sim, SkillResult
+from midca.robot.sim import APPROACH, LIFT, Sim, SkillResult
 
 NOT_STARTED, IN_PROGRESS, COMPLETE, FAILED = 0, 1, 2, 3
 JOINT_PERIOD = 0.015          # seconds between joint states: about 66 Hz
@@ -53,6 +53,8 @@ class RobotNode:
         self.rng = random.Random(seed)
         self.noise = random.Random(f"noise {seed}")
         self.drop_prob, self.fail_skill, self.pose_noise = drop_prob, fail_skill, pose_noise
+        self.arm: str | None = None               # the hand the current action uses
+        self.placing: tuple | None = None         # where the piece being put down is to rest
         self.joints = bus.publisher("/robot/joint_states", t.JointState_)
         self.objects = bus.publisher("/robot/objects", t.String_)
         self.feedback = bus.publisher("/robot/feedback", t.String_)
@@ -82,47 +84,98 @@ class RobotNode:
     def tell(self, command_id, code: int, reason: str = "") -> None:
         self.feedback.publish(t.String_(json.dumps({"id": command_id, "code": code, "reason": reason})))
 
-    # The agent's skills name objects only; the node chooses the arm and the spot.
-    def pickup(self, name: str) -> SkillResult:
-        return self.sim.pick(self.sim.arm_for(name), name)
+    # ---- skills: what the domain's robot_skills/2 sends, naming objects (or `table`) --------
+    # The node chooses the arm (the one on the object's side, or the one holding a piece) and,
+    # for the table, a free spot.  A piece is put down in three skills (reach_above, reach,
+    # release), so the place it is to rest at is kept between them.
 
     def holding_arm(self) -> str | None:
         return next((arm for arm, held in self.sim.held.items() if held), None)
 
-    def stack(self, below: str) -> SkillResult:
+    def _object(self, target: str) -> str | None:
+        """Why `target` names nothing here, or None."""
+        if target == TABLE or target in self.sim.objects:
+            return None
+        return f"unknown object {target!r}; known: {', '.join(sorted(self.sim.objects))}, {TABLE}"
+
+    def reach_above(self, target: str) -> SkillResult:
+        """Empty-handed: above the object, hand open and turned to close on it.  Holding a
+        piece: with the piece above where it is to rest, on the object or on the table."""
         arm = self.holding_arm()
         if arm is None:
-            return SkillResult(False, "the hands hold nothing")
-        return self._then_home(arm, self.sim.place_on(arm, below))
+            if target == TABLE:
+                return SkillResult(False, "the hands hold nothing to put on the table")
+            self.arm = self.sim.arm_for(target)
+            return self.sim.approach(self.arm, target)
+        self.arm, piece = arm, self.sim.held[arm]
+        if target == TABLE:
+            width = self.sim.objects[piece].width
+            try:
+                spot = self.sim.free_spot(width, side=arm)
+            except ValueError:                      # this side is full: anywhere will do
+                spot = self.sim.free_spot(width)
+            self.placing = self.sim.rest_on(piece, None, spot)
+        else:
+            self.placing = self.sim.rest_on(piece, target)
+        return self.sim.carry_over(arm, self.placing)
 
-    def putdown(self) -> SkillResult:
-        arm = self.holding_arm()
-        if arm is None:
-            return SkillResult(False, "the hands hold nothing")
-        name = self.sim.held[arm]
-        spot = self.sim._free_spot(self.sim.objects[name].width)
-        return self._then_home(arm, self.sim.place_on_table(arm, spot))
+    def reach(self, target: str) -> SkillResult:
+        """Down from reach_above: around the object, or the piece just above its place."""
+        if self.arm is None or (self.sim.held[self.arm] and self.placing is None):
+            return SkillResult(False, f"reach {target}: reach_above {target} comes first")
+        if self.sim.held[self.arm] is None:
+            return self.sim.descend(self.arm, target)
+        return self.sim.lower_to(self.arm, self.placing)
 
-    def _then_home(self, arm: str, placed: SkillResult) -> SkillResult:
-        """After putting a piece down, the hand goes home: left hovering over the piece, it
-        is in the way of the other hand bringing the next piece there."""
-        if not placed:
-            return placed
-        return self.sim.home(arm)
+    def grasp(self, target: str) -> SkillResult:
+        if self.arm is None:
+            return SkillResult(False, f"grasp {target}: reach_above {target} comes first")
+        return self.sim.take(self.arm, target)
+
+    def raise_(self) -> SkillResult:
+        """Lift what is held (which may then drop: --drop-prob), or the empty hand clear."""
+        if self.arm is None:
+            return SkillResult(False, "raise: no hand has been used yet")
+        held = self.sim.held[self.arm]
+        result = self.sim.raise_(self.arm, LIFT if held else APPROACH)
+        if result and held and self.rng.random() < self.drop_prob:
+            self.sim.release(self.arm)                    # a block dropped in transit
+        return result
+
+    def release(self) -> SkillResult:
+        """Let go of the piece; it must come to rest where reach_above meant it to."""
+        if self.arm is None or self.placing is None or self.sim.held[self.arm] is None:
+            return SkillResult(False, "release: no piece is being put down")
+        place, self.placing = self.placing, None
+        return self.sim.let_go(self.arm, place)
+
+    def home(self) -> SkillResult:
+        """Back to the ready pose: a hand left over a tower is in the other hand's way."""
+        if self.arm is None:
+            return SkillResult(True, "")
+        return self.sim.home(self.arm)
+
+    def point(self, target: str) -> SkillResult:
+        if target == TABLE:
+            return SkillResult(False, "point: name an object")
+        self.arm = self.sim.arm_for(target)
+        return self.sim.point(self.arm, self.sim.pose(target))
 
     def run_skill(self, command: dict) -> SkillResult:
         name, args = command.get("skill"), command.get("args", [])
         if name == self.fail_skill:
             return SkillResult(False, f"{name} failed (fault injected)")
-        if name in AGENT_SKILLS:
-            result = getattr(self, name)(*args)
-            if result.ok and name == "pickup" and self.rng.random() < self.drop_prob:
-                self.sim.release(self.sim.arm_for(args[0]))      # a block dropped in transit
-            return result
-        method = getattr(self.sim, {"raise": "raise_"}.get(name, name), None)
-        if method is None or name.startswith("_") or name not in SKILLS:
+        if name not in SKILLS:
             return SkillResult(False, f"unknown skill {name!r}; known: {', '.join(SKILLS)}")
-        return method(*args)
+        if not isinstance(args, list) or len(args) != SKILLS[name] or \
+                not all(isinstance(a, str) for a in args):
+            return SkillResult(False, f"{name} takes {SKILLS[name]} object name(s), not {args!r}")
+        if args and (why := self._object(args[0])):
+            return SkillResult(False, why)
+        try:
+            return getattr(self, {"raise": "raise_"}.get(name, name))(*args)
+        except ValueError as e:               # e.g. no free place left on the table
+            return SkillResult(False, str(e))
 
     def handle_commands(self) -> None:
         for msg in self.skills.take():
@@ -133,10 +186,7 @@ class RobotNode:
                 print(f"robot: ignored a malformed command: {msg.data[:80]!r}", flush=True)
                 continue
             self.tell(command_id, IN_PROGRESS)
-            try:
-                result = self.run_skill(command)
-            except (TypeError, ValueError, KeyError) as e:
-                result = SkillResult(False, f"bad arguments: {e}")
+            result = self.run_skill(command)
             self.publish(force=True)                 # the view after the skill, before its answer
             self.tell(command_id, COMPLETE if result.ok else FAILED, result.reason)
         for arm, sub in self.limbs.items():
@@ -159,9 +209,9 @@ class RobotNode:
             time.sleep(0.002)
 
 
-AGENT_SKILLS = ("pickup", "putdown", "stack")
-SKILLS = AGENT_SKILLS + ("reach", "grasp", "raise", "release", "point", "home", "pick", "place",
-                         "place_on", "place_on_table")
+TABLE = "table"
+SKILLS = {"reach_above": 1, "reach": 1, "grasp": 1, "raise": 0, "release": 0, "home": 0,
+          "point": 1}                  # name -> how many object names it takes
 
 
 def lay_out(sim: Sim, pieces: list[Piece]) -> None:

@@ -269,7 +269,7 @@ class Sim:
             x, y, z = self.pose(on)
             z += below.height / 2 + obj.height / 2
         else:
-            x, y = self._free_spot(obj.width) if xy is None else self._check_spot(xy, obj.width)
+            x, y = self.free_spot(obj.width) if xy is None else self._check_spot(xy, obj.width)
             z = TABLE_TOP + obj.height / 2
         obj.body = p.createMultiBody(mass, shape, look, basePosition=(x, y, z),
                                      physicsClientId=self.client)
@@ -289,8 +289,11 @@ class Sim:
                 raise ValueError(f"({x}, {y}) is taken by {other}")
         return float(x), float(y)
 
-    def _free_spot(self, width: float) -> tuple[float, float]:
+    def free_spot(self, width: float, side: str | None = None) -> tuple[float, float]:
+        """A random free place in FREE_AREA, on one arm's side of it if `side` names the arm."""
         (x0, x1), (y0, y1) = FREE_AREA
+        if side is not None:                    # each arm reaches its own side best
+            y0, y1 = (0.0, y1) if side == "left" else (y0, 0.0)
         taken = [self.pose(n)[:2] for n in self.objects]
         for _ in range(1000):
             x, y = self.rng.uniform(x0, x1), self.rng.uniform(y0, y1)
@@ -519,67 +522,107 @@ class Sim:
             return SkillResult(False, "object did not come up with the gripper")
         return result
 
+    # ---- the steps of pick and place (the robot node sends them one by one) ---------------
+
+    def grip_pose(self, name: str) -> tuple[np.ndarray, tuple[float, ...]]:
+        """Where the gripper point goes to close on an object, and turned how."""
+        # Square objects are the same every quarter turn: turn the hand the least.
+        yaw = (self.yaw(name) + math.pi / 4) % (math.pi / 2) - math.pi / 4
+        x, y, z = self.pose(name)
+        return np.array((x, y, z + self.objects[name].grip)), _down(yaw)
+
+    def approach(self, arm: str, name: str) -> SkillResult:
+        """Open the empty hand and bring it above an object, turned to close on it."""
+        if self.held[arm] is not None:
+            return SkillResult(False, f"the {arm} hand already holds {self.held[arm]}")
+        grip, orn = self.grip_pose(name)
+        self.open(arm)
+        return self.reach(arm, grip + (0, 0, APPROACH), orn=orn)
+
+    def descend(self, arm: str, name: str) -> SkillResult:
+        """From above an object, go down around it, slowly."""
+        grip, _ = self.grip_pose(name)
+        return self.reach(arm, grip, tol=0.006, orn=self._orn[arm], speed=0.15)
+
+    def take(self, arm: str, name: str) -> SkillResult:
+        """Grasp, and succeed only if it is `name` that the fingers hold."""
+        result = self.grasp(arm)
+        if result and self.held[arm] != name:
+            return SkillResult(False, f"grasped {self.held[arm]} instead of {name}")
+        return result
+
+    def _hand_for(self, arm: str, xyz) -> np.ndarray:
+        """Where the gripper point goes for the held object's centre to be at `xyz`."""
+        here, _ = self.gripper_pose(arm)
+        return np.asarray(xyz, dtype=float) + (here - np.array(self.pose(self.held[arm])))
+
+    def carry_over(self, arm: str, xyz) -> SkillResult:
+        """Bring the held object above `xyz`, where its centre is to rest."""
+        if self.held[arm] is None:
+            return SkillResult(False, f"the {arm} hand holds nothing")
+        return self.reach(arm, self._hand_for(arm, xyz) + (0, 0, APPROACH), orn=self._orn[arm])
+
+    def lower_to(self, arm: str, xyz) -> SkillResult:
+        """Lower the held object until its centre is just above `xyz`, slowly."""
+        if self.held[arm] is None:
+            return SkillResult(False, f"the {arm} hand holds nothing")
+        return self.reach(arm, self._hand_for(arm, xyz) + (0, 0, PLACE_DROP), tol=0.006,
+                          orn=self._orn[arm], speed=0.15)
+
+    def let_go(self, arm: str, xyz) -> SkillResult:
+        """Release, and succeed only if the object comes to rest within 2 cm (x, y) and
+        1.5 cm (z) of `xyz`: the simulation, not the plan, says whether it stayed there."""
+        name = self.held[arm]
+        result = self.release(arm)
+        if not result or name is None:
+            return result
+        rest = self.pose(name)
+        if math.dist(rest[:2], tuple(xyz)[:2]) > 0.02 or abs(rest[2] - xyz[2]) > 0.015:
+            return SkillResult(False, f"{name} did not come to rest at the place")
+        return result
+
     # ---- pick and place ------------------------------------------------------------------
 
     def pick(self, arm: str, name: str) -> SkillResult:
         """Reach above the object, open, go down around it, grasp, lift."""
-        if self.held[arm] is not None:
-            return SkillResult(False, f"the {arm} hand already holds {self.held[arm]}")
-        obj = self.objects[name]
-        # Square objects are the same every quarter turn: turn the hand the least.
-        yaw = (self.yaw(name) + math.pi / 4) % (math.pi / 2) - math.pi / 4
-        orn = _down(yaw)
-        x, y, z = self.pose(name)
-        grip = np.array((x, y, z + obj.grip))
-        self.open(arm)
-        steps = [lambda: self.reach(arm, grip + (0, 0, APPROACH), orn=orn),
-                 lambda: self.reach(arm, grip, tol=0.006, orn=orn, speed=0.15),
-                 lambda: self.grasp(arm)]
-        for skill in steps:
-            result = skill()
-            if not result:
-                return result
-        if self.held[arm] != name:
-            return SkillResult(False, f"grasped {self.held[arm]} instead of {name}")
-        return self.raise_(arm, LIFT)
+        return _first_failure(lambda: self.approach(arm, name), lambda: self.descend(arm, name),
+                              lambda: self.take(arm, name), lambda: self.raise_(arm, LIFT))
 
     def place(self, arm: str, xyz) -> SkillResult:
-        """Put the held object down with its centre at `xyz`: above, lower, release, up.
-
-        Fails if the object does not come to rest within 2 cm (x, y) and 1.5 cm (z) of
-        `xyz`: the simulation, not the plan, says whether it stayed where it was put.
-        """
-        name = self.held[arm]
-        if name is None:
+        """Put the held object down with its centre at `xyz`: above, lower, let go, up."""
+        if self.held[arm] is None:
             return SkillResult(False, f"the {arm} hand holds nothing")
-        here, _ = self.gripper_pose(arm)
-        offset = here - np.array(self.pose(name))   # gripper point relative to the object
-        goal = np.asarray(xyz, dtype=float) + offset
-        orn = self._orn[arm]
-        steps = [lambda: self.reach(arm, goal + (0, 0, APPROACH), orn=orn),
-                 lambda: self.reach(arm, goal + (0, 0, PLACE_DROP), tol=0.006, orn=orn, speed=0.15),
-                 lambda: self.release(arm)]
-        for skill in steps:
-            result = skill()
-            if not result:
-                return result
-        up = self.raise_(arm, APPROACH)
-        rest = self.pose(name)
-        if math.dist(rest[:2], tuple(xyz)[:2]) > 0.02 or abs(rest[2] - xyz[2]) > 0.015:
-            return SkillResult(False, f"{name} did not come to rest at the place")
-        return up
+        return _first_failure(lambda: self.carry_over(arm, xyz), lambda: self.lower_to(arm, xyz),
+                              lambda: self.let_go(arm, xyz), lambda: self.raise_(arm, APPROACH))
+
+    def rest_on(self, name: str, below: str | None, xy=None) -> tuple[float, float, float]:
+        """Where `name`'s centre rests when put on `below`, or on the table at `xy`."""
+        half = self.objects[name].height / 2
+        if below is None:
+            return (float(xy[0]), float(xy[1]), TABLE_TOP + half)
+        x, y, _ = self.pose(below)
+        return (x, y, self.top(below) + half)
 
     def place_on(self, arm: str, below: str) -> SkillResult:
         """Put the held object on top of the object `below`."""
         name = self.held[arm]
         if name is None:
             return SkillResult(False, f"the {arm} hand holds nothing")
-        x, y, _ = self.pose(below)
-        return self.place(arm, (x, y, self.top(below) + self.objects[name].height / 2))
+        return self.place(arm, self.rest_on(name, below))
 
     def place_on_table(self, arm: str, xy) -> SkillResult:
         name = self.held[arm]
         if name is None:
             return SkillResult(False, f"the {arm} hand holds nothing")
-        return self.place(arm, (xy[0], xy[1], TABLE_TOP + self.objects[name].height / 2))
+        return self.place(arm, self.rest_on(name, None, xy))
+
+
+def _first_failure(*steps) -> SkillResult:
+    """Run the steps in order; the first failure, or the last step's success."""
+    result = SkillResult(True, "")
+    for step in steps:
+        result = step()
+        if not result:
+            return result
+    return result
 

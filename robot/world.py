@@ -179,15 +179,21 @@ class RobotWorld:
         self.state = self.rest | frozenset(atoms)
         return self.state
 
-    def act(self, action: str) -> Transition:
-        skills = self.domain.ask(self.state, f"robot_skills({action}, Skills)", 1)
+    def operationalise(self, action: str) -> list:
+        """The robot skills the domain's robot_skills/2 gives for an action ([] if none)."""
+        answers = self.domain.ask(self.state, f"robot_skills({action}, Skills)", 1)
+        return answers[0]["Skills"] if answers else []
+
+    def act(self, action: str, skills=None) -> Transition:
+        """Carry an action out with its skills (operationalised now when not given)."""
+        skills = self.operationalise(action) if skills is None else skills
         if not skills:                              # no robot needed: the operators' γ
             result = self.domain.apply(self.state, [action])
             if result.ok:
                 self.rest = frozenset(a for a in result.state if not a.startswith(GEOMETRIC))
                 self.state = result.state
             return result
-        for name, args in skills[0]["Skills"]:
+        for name, args in skills:
             ok, reason = self.run(name, args)
             if not ok:
                 return Transition(False, self.observe(), 1, action, f"the robot's {name} failed: {reason}")

@@ -151,6 +151,6 @@ def test_bad_robot_options_are_refused_with_what_is_allowed(tmp_path):
     r = midca("robot", "sim", "--pose-noise", "0.5", cwd=tmp_path)
     assert r.returncode == 2 and "--pose-noise must be between 0 and 0.05" in r.stderr
     r = midca("run", "--robot", "sim", "--fail-skill", "fly", cwd=tmp_path)
-    assert r.returncode == 2 and "unknown skill 'fly' for --fail-skill; known: pickup," in r.stderr
+    assert r.returncode == 2 and "unknown skill 'fly' for --fail-skill; known: reach_above, reach, grasp," in r.stderr
     r = midca("robot", "sim", "--model", "mesh", cwd=tmp_path)
     assert r.returncode == 2 and "invalid choice: 'mesh' (choose from 'simple', 'full')" in r.stderr

@@ -85,18 +85,19 @@ def test_a_skill_command_gets_feedback(node):
         feedback = bus.subscription("/robot/feedback", t.String_)
         assert commands.wait_for_subscribers(1, timeout=10)
         commands.publish(t.String_("not json"))                    # logged and ignored
-        commands.publish(t.String_(json.dumps({"id": 7, "skill": "pick", "args": ["left", "d"]})))
+        commands.publish(t.String_(json.dumps({"id": 7, "skill": "reach_above", "args": ["d"]})))
         commands.publish(t.String_(json.dumps({"id": 8, "skill": "fly", "args": []})))
-        codes, deadline = {}, time.monotonic() + 30
-        while time.monotonic() < deadline and not (codes.get(7, [0])[-1] >= 2 and codes.get(8, [0])[-1] >= 2):
+        commands.publish(t.String_(json.dumps({"id": 9, "skill": "grasp", "args": ["zz"]})))
+        codes, reasons, deadline = {}, {}, time.monotonic() + 30
+        while time.monotonic() < deadline and not all(codes.get(i, [0])[-1] >= 2 for i in (7, 8, 9)):
             if feedback.wait(1.0):
                 for m in feedback.take():
                     f = json.loads(m.data)
                     codes.setdefault(f["id"], []).append(f["code"])
-                    if f["id"] == 8 and f["code"] == 3:
-                        assert "unknown skill 'fly'" in f["reason"]
+                    reasons[f["id"]] = f["reason"]
         assert codes[7] == [1, 2], codes              # in progress, then complete
-        assert codes[8] == [1, 3]                     # in progress, then failed
+        assert codes[8] == [1, 3] and reasons[8].startswith("unknown skill 'fly'; known: reach_above,")
+        assert codes[9] == [1, 3] and reasons[9] == "unknown object 'zz'; known: a, b, c, d, table"
 
 
 def published_views(pose_noise: float, seed: int, n: int = 20) -> tuple[list, dict]:
@@ -163,23 +164,26 @@ def test_a_baxter_joint_command_moves_the_arm_and_a_bad_one_is_ignored(node):
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
-def test_the_agents_skills_build_the_first_towers_with_either_arm(seed):
-    # Each piece is picked by the arm on its side, so pieces cross between the hands; a hand
+def test_the_domains_skills_build_the_first_towers_with_either_arm(seed):
+    # Each piece is taken by the hand on its side, so pieces cross between the hands; a hand
     # left hovering over the tower used to knock the pyramid off when the other brought it.
+    from midca.domain import Domain
     from midca.robot import transport as t
     from midca.robot.node import Piece, RobotNode, lay_out
     from midca.robot.sim import HZ, Sim
-    s = 0.035
+    domain, s = Domain.load("arsonist"), 0.035
+    actions = ["unstack(d,b)", "putdown(d)", "pickup(c)", "stack(c,b)", "pickup(d)", "stack(d,c)"]
     with Sim(seed=seed) as sim, t.Bus(DOMAIN + 2) as bus:
         lay_out(sim, [Piece("a", "block", s, s, "red"), Piece("b", "block", s, s, "blue", on="a"),
                       Piece("d", "pyramid", s, 0.045, "gold", on="b"), Piece("c", "block", s, s, "green")])
         node = RobotNode(sim, bus, seed=seed)
-        steps = [("pickup", "d"), ("putdown",), ("pickup", "c"), ("stack", "b"),
-                 ("pickup", "d"), ("stack", "c")]
-        for name, *args in steps:
-            result = getattr(node, name)(*args)
-            assert result.ok, (name, args, result.reason)
+        for action in actions:
+            [answer] = domain.ask(frozenset(), f"robot_skills({action}, S)", 1)
+            for name, args in answer["S"]:
+                result = node.run_skill({"skill": name, "args": args})
+                assert result.ok, (action, name, args, result.reason)
         sim.step(HZ)                                                 # a second later
         (ax, ay, az), (dx, dy, dz) = sim.pose("a"), sim.pose("d")
         assert math.hypot(dx - ax, dy - ay) < 0.03                   # one tower: d on c on b on a
         assert dz - az == pytest.approx(2 * s + s / 2 + 0.045 / 2, abs=0.01)
+        assert sim.held == {"left": None, "right": None}

@@ -49,11 +49,13 @@ def builds_towers(tmp_path):
 
 
 def test_a_skill_that_always_fails_makes_the_agent_plan_again_not_crash(tmp_path):
-    r = run("--cycles", "8", "--fail-skill", "stack", "--trace", "t.jsonl", tmp_path=tmp_path)
+    r = run("--cycles", "8", "--fail-skill", "release", "--trace", "t.jsonl", tmp_path=tmp_path)
     assert r.returncode == 0, r.stderr
     records = [json.loads(line) for line in (tmp_path / "t.jsonl").read_text().splitlines()]
     failed = [rec["outputs"]["failed"] for rec in records if rec["phase"] == "act" and "failed" in rec["outputs"]]
-    assert failed and all("the robot's stack failed" in f for f in failed)
+    # Every putdown fails at its release (and now and then elsewhere, the hand still full).
+    assert sum("the robot's release failed: release failed (fault injected)" in f for f in failed) >= 3
+    assert all(f.startswith("the robot's ") for f in failed)
     replans = [rec for rec in records if rec["phase"] == "plan" and "plan" in rec["outputs"]]
     assert len(replans) >= 2                                     # it planned again after a failure
 

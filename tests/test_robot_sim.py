@@ -170,3 +170,11 @@ def test_simulation_runs_at_least_ten_times_real_time(sim):
     elapsed = time.perf_counter() - wall
     assert sim.sim_time - start == pytest.approx(10.0)
     assert elapsed < 1.0, f"{2400 / elapsed:.0f} steps/s"
+
+
+def test_a_free_spot_for_one_arm_is_on_its_side(sim):
+    sim.add_block("a", (0.62, 0.0))
+    for _ in range(20):
+        (lx, ly), (rx, ry) = sim.free_spot(BLOCK, side="left"), sim.free_spot(BLOCK, side="right")
+        assert ly >= 0 >= ry
+        assert math.hypot(lx - 0.62, ly) >= 0.12 and math.hypot(rx - 0.62, ry) >= 0.12

@@ -209,24 +209,50 @@ def test_a_malformed_feedback_does_not_end_a_skill(link, monkeypatch, capsys):
     assert world.receive()["/robot/feedback"] == [{"id": 1, "code": 3, "reason": "pose not reached"}]
 
 
-def test_an_action_runs_its_skill_and_perceives_the_result(link, monkeypatch):
+def test_an_action_runs_its_skills_in_order_and_perceives_the_result(link, monkeypatch):
+    robot, world = link
+    monkeypatch.setattr(robot_world, "SKILL_TIMEOUT", WAIT)
+    robot.view(START)
+    world.observe()
+    skills = world.operationalise("unstack(d,b)")          # the domain's robot_skills/2
+    assert skills == [["reach_above", ["d"]], ["reach", ["d"]], ["grasp", ["d"]], ["raise", []]]
+    seen: list = []
+
+    def pick_up_d():
+        for n in range(len(skills)):
+            command = robot.command()
+            seen.append(command)
+            if n == len(skills) - 1:
+                robot.view(HOLDING_D)                             # what the robot then shows
+            robot.send(robot.feedback, json.dumps({"id": command["id"], "code": 2, "reason": ""}))
+    robot_side = threading.Thread(target=pick_up_d, daemon=True)
+    robot_side.start()
+    result = world.act("unstack(d,b)")
+    robot_side.join(WAIT)
+    assert [(c["id"], c["skill"], c["args"]) for c in seen] == [
+        (n, name, args) for n, (name, args) in enumerate(skills, 1)]
+    assert result.ok and "holding(d)" in result.state and "on(d,b)" not in result.state
+    assert [f["code"] for f in world.receive()["/robot/feedback"]] == [2, 2, 2, 2]
+
+
+def test_a_failed_skill_stops_the_action_there(link, monkeypatch):
     robot, world = link
     monkeypatch.setattr(robot_world, "SKILL_TIMEOUT", WAIT)
     robot.view(START)
     world.observe()
     seen: list = []
 
-    def pick_up_d():
-        answer(robot, ['{"id": {id}, "code": 1}'], seen)        # started ...
-        robot.view(HOLDING_D)
-        robot.send(robot.feedback, json.dumps({"id": 1, "code": 2, "reason": ""}))   # ... done
-    robot_side = threading.Thread(target=pick_up_d, daemon=True)
+    def fail_the_grasp():
+        for code, reason in ((2, ""), (2, ""), (3, "no object between the fingers")):
+            command = robot.command()
+            seen.append(command["skill"])
+            robot.send(robot.feedback, json.dumps({"id": command["id"], "code": code, "reason": reason}))
+    robot_side = threading.Thread(target=fail_the_grasp, daemon=True)
     robot_side.start()
     result = world.act("unstack(d,b)")
     robot_side.join(WAIT)
-    assert seen[0] == {"id": 1, "skill": "pickup", "args": ["d"]}
-    assert result.ok and "holding(d)" in result.state and "on(d,b)" not in result.state
-    assert [f["code"] for f in world.receive()["/robot/feedback"]] == [1, 2]
+    assert seen == ["reach_above", "reach", "grasp"]                     # no raise after it
+    assert not result.ok and result.reason == "the robot's grasp failed: no object between the fingers"
 
 
 def test_perceive_writes_the_inbox_into_memory(link, arsonist):

@@ -62,7 +62,23 @@ height(X, H) :-
 
 table_top(-0.10).
 
-robot_skills(pickup(X), [[pickup, [X]]]).
-robot_skills(unstack(X, _), [[pickup, [X]]]).
-robot_skills(putdown(_), [[putdown, []]]).
-robot_skills(stack(_, Y), [[stack, [Y]]]).
+%!  robot_skills(+Action, -Skills) is semidet.
+%
+%   The robot skills that carry out a block action, each [Name, Args], sent
+%   one by one; Args name objects, or `table`.  The robot node chooses the
+%   hand and, for the table, a free spot.  Taking a piece is reach above it,
+%   reach down around it, grasp, raise; putting it down is reach above the
+%   place, reach down, release, raise the hand, and home (out of the other
+%   hand's way).
+robot_skills(pickup(X), Skills) :-
+    take(X, Skills).
+robot_skills(unstack(X, _), Skills) :-
+    take(X, Skills).
+robot_skills(putdown(_), Skills) :-
+    put(table, Skills).
+robot_skills(stack(_, Y), Skills) :-
+    put(Y, Skills).
+
+take(X, [[reach_above, [X]], [reach, [X]], [grasp, [X]], [raise, []]]).
+
+put(Place, [[reach_above, [Place]], [reach, [Place]], [release, []], [raise, []], [home, []]]).
