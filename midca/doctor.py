@@ -1,12 +1,11 @@
 """`midca doctor`: is every part midca needs installed, and does it work?"""
 from __future__ import annotations
 
-import contextlib
-import ctypes
 import importlib
 import importlib.metadata as metadata
-import os
 import sys
+
+from midca.robot.host import quiet
 
 SETUP = "run `make test` or scripts/setup.sh in the midca repository"
 
@@ -18,27 +17,9 @@ def _version(dist: str) -> str:
         return "?"
 
 
-@contextlib.contextmanager
-def _quiet():
-    """Silence what C extensions print at import (pybullet prints its build time)."""
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = [os.dup(1), os.dup(2)]
-    try:
-        with open(os.devnull, "w") as null:
-            os.dup2(null.fileno(), 1)
-            os.dup2(null.fileno(), 2)
-        yield
-    finally:
-        ctypes.CDLL(None).fflush(None)     # C's own buffers, before the streams come back
-        for fd, copy in ((1, saved[0]), (2, saved[1])):
-            os.dup2(copy, fd)
-            os.close(copy)
-
-
 def _module(name: str, dist: str, fix: str = SETUP) -> tuple[str, str, str]:
     try:
-        with _quiet():
+        with quiet():                  # pybullet prints its build time
             importlib.import_module(name)
     except Exception as e:             # any failure to import is what doctor reports
         return name, "", f"cannot import {name} ({e.__class__.__name__}: {e}); {fix}"
@@ -62,6 +43,20 @@ def _rclpy() -> tuple[str, str, str]:
         return "rclpy", "absent (optional: Cyclone DDS speaks ROS 2's wire protocol instead)", ""
 
 
+def _robot_options() -> list[tuple[str, str, str]]:
+    """The robot's optional parts: the mesh model, and a display for the window."""
+    from midca.robot import host, models
+    share = models.find_full()
+    rows = [("meshes", f"present (Baxter for --model full, example-robot-data {_version('example-robot-data')})"
+             if share else "absent (optional, Baxter for --model full: pip install 'example-robot-data==6.0.0')", "")]
+    try:
+        host.check_display()
+        rows.append(("display", "present (--gui)", ""))
+    except host.GuiUnavailable as e:
+        rows.append(("display", f"absent (optional, for --gui): {e}", ""))
+    return rows
+
+
 def report() -> list[tuple[str, str, str]]:
     """(part, version, fix) for each part; fix is empty when the part works."""
     rows = [("Python", sys.version.split()[0],
@@ -72,4 +67,5 @@ def report() -> list[tuple[str, str, str]]:
     rows.append(_module("pybullet", "pybullet"))
     rows.append(_module("cyclonedds", "cyclonedds"))
     rows.append(_rclpy())
+    rows += _robot_options()
     return rows

@@ -144,6 +144,9 @@ def test_doctor_reports_every_part(tmp_path):
     for part in ("SWI-Prolog", "janus-swi", "clingo", "pybullet", "cyclonedds", "rclpy"):
         assert part in r.stdout
     assert re.search(r"SWI-Prolog\s+9\.(1\.1[2-9]|[2-9])", r.stdout)
+    # The optional parts say whether they are there and what they are for.
+    assert re.search(r"meshes\s+present \(Baxter for --model full, example-robot-data 6\.0\.0\)", r.stdout)
+    assert re.search(r"display\s+(present \(--gui\)|absent \(optional, for --gui\): )", r.stdout)
 
 
 def test_doctor_says_how_to_fix_a_missing_prolog(tmp_path):
