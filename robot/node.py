@@ -178,6 +178,8 @@ class RobotNode:
             return SkillResult(False, str(e))
 
     def handle_commands(self) -> None:
+        """Every command that arrived is acknowledged as not started, then run in order."""
+        queue = []
         for msg in self.skills.take():
             try:
                 command = json.loads(msg.data)
@@ -185,6 +187,9 @@ class RobotNode:
             except (ValueError, KeyError, TypeError):
                 print(f"robot: ignored a malformed command: {msg.data[:80]!r}", flush=True)
                 continue
+            self.tell(command_id, NOT_STARTED)
+            queue.append((command_id, command))
+        for command_id, command in queue:
             self.tell(command_id, IN_PROGRESS)
             result = self.run_skill(command)
             self.publish(force=True)                 # the view after the skill, before its answer

@@ -95,9 +95,9 @@ def test_a_skill_command_gets_feedback(node):
                     f = json.loads(m.data)
                     codes.setdefault(f["id"], []).append(f["code"])
                     reasons[f["id"]] = f["reason"]
-        assert codes[7] == [1, 2], codes              # in progress, then complete
-        assert codes[8] == [1, 3] and reasons[8].startswith("unknown skill 'fly'; known: reach_above,")
-        assert codes[9] == [1, 3] and reasons[9] == "unknown object 'zz'; known: a, b, c, d, table"
+        assert codes[7] == [0, 1, 2], codes           # not started, in progress, complete
+        assert codes[8] == [0, 1, 3] and reasons[8].startswith("unknown skill 'fly'; known: reach_above,")
+        assert codes[9] == [0, 1, 3] and reasons[9] == "unknown object 'zz'; known: a, b, c, d, table"
 
 
 def published_views(pose_noise: float, seed: int, n: int = 20) -> tuple[list, dict]:
