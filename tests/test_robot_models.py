@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -153,4 +154,6 @@ def test_bad_robot_options_are_refused_with_what_is_allowed(tmp_path):
     r = midca("run", "--robot", "sim", "--fail-skill", "fly", cwd=tmp_path)
     assert r.returncode == 2 and "unknown skill 'fly' for --fail-skill; known: reach_above, reach, grasp," in r.stderr
     r = midca("robot", "sim", "--model", "mesh", cwd=tmp_path)
-    assert r.returncode == 2 and "invalid choice: 'mesh' (choose from 'simple', 'full')" in r.stderr
+    # argparse quotes the choices up to Python 3.12, not from 3.13 on.
+    assert r.returncode == 2 and re.search(r"invalid choice: 'mesh' \(choose from '?simple'?, '?full'?\)",
+                                           r.stderr)
