@@ -1,9 +1,11 @@
 """A simulated Baxter at a table of blocks and pyramids, in PyBullet, with skills that report.
 
-`Sim` loads the robot of `baxter.py` (fixed base, at the origin), a table in front of it,
-and whatever objects are added.  The skills (`reach`, `grasp`, `raise_`, `release`,
-`point`, `home`, and `pick`, `place`, `place_on`, `place_on_table` built from them) only
-command joints and step the physics; each returns a `SkillResult` decided from what the
+`Sim` loads a Baxter model (`models.py`: the primitive one of `baxter.py` or Rethink's
+meshes; fixed base, at the origin), a table in front of it, and whatever objects are
+added.  The skills (`reach`, `grasp`, `raise_`, `release`, `point`, `home`; the steps of
+pick and place over objects: `approach`, `descend`, `take`, `carry_over`, `lower_to`,
+`let_go`; and `pick`, `place`, `place_on`, `place_on_table` made of them) only command
+joints and step the physics; each returns a `SkillResult` decided from what the
 simulation then shows (where the gripper point is, which fingers touch what, where the
 object went).  No skill moves an object by hand.
 

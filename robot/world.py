@@ -1,9 +1,10 @@
 """The world on a robot: the agent's world interface (as midca.world.SimWorld) over ROS 2.
 
-Messages arrive on subscriptions (the buffers); `observe` drains them and turns the
-latest object poses into state atoms with the domain's perceived/3; `act` turns an
-action into robot skills with the domain's robot_skills/2, sends each and waits for
-its feedback.  A failed or timed-out skill fails the action, which the agent sees as
+Messages arrive on subscriptions; `receive` hands them to Perceive (memory's inbox),
+and `observe` turns the latest object poses into state atoms with the domain's
+perceived/3.  `operationalise` gives an action's robot skills by the domain's
+robot_skills/2 (Plan records them); `act` sends them one by one and waits for each
+one's feedback.  A failed or timed-out skill fails the action, which the agent sees as
 a discrepancy: it perceives again and re-plans.  Actions with no robot skills
 (searching, apprehending) are applied with the domain's operators, as the built-in
 world does.
