@@ -19,17 +19,18 @@ import time
 from midca.agent import Agent
 from midca.domain import Domain, Problem, domains_root
 from midca.robot import transport
+from midca.robot.node import domain_pieces, lay_out
 from midca.robot.sim import HZ, Sim
 from midca.robot.world import RobotWorld
 
 
 def steps_per_second(model: str, repeats: int = 5, steps: int = 2400) -> float:
+    domain = Domain.load("arsonist")
+    start = Problem.load(domains_root() / "arsonist" / "problems" / "start.pl").init
     rates = []
     for seed in range(repeats):
         with Sim(seed=seed, model=model) as sim:
-            for name in "abc":
-                sim.add_block(name, size=0.035)
-            sim.add_pyramid("d", size=0.035, height=0.045)
+            lay_out(sim, domain_pieces(domain, start))
             started = time.perf_counter()
             sim.step(steps)
             rates.append(steps / (time.perf_counter() - started))

@@ -387,23 +387,11 @@ def cmd_robot(args) -> int:
     _robot_model_ready(args.model, args.gui)
     domain = Domain.load(args.domain)
     start = Problem.load(resolve_domain(args.domain) / "problems" / "start.pl").init
-    towers = domain.towers(start)
-    if towers is None:
-        raise UsageError(f"domain {domain.name} has no towers/1: nothing to lay out on the table")
     from midca.robot import node
     try:
-        looks = {a["N"]: a for a in domain.ask(start, "robot_piece(N, S, W, H, C)")}
-    except KbError:
-        raise UsageError(f"domain {domain.name} has no robot_piece/5, which says how its pieces "
-                         "look on the table (see kb/README.md, \"On a robot\")") from None
-    pieces = []
-    for tower in towers:
-        for below, name in zip([None] + tower[:-1], tower):
-            if name not in looks:
-                raise UsageError(f"domain {domain.name} says nothing of how {name} looks: "
-                                 f"add robot_piece({name}, Shape, Width, Height, Colour) to its robot.pl")
-            a = looks[name]
-            pieces.append(node.Piece(name, a["S"], float(a["W"]), float(a["H"]), a["C"], below))
+        pieces = node.domain_pieces(domain, start)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
     try:
         return node.main(pieces, args.seed, args.max_seconds, args.drop_prob, args.fail_skill,
                          args.model, args.gui, args.pose_noise)

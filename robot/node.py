@@ -219,6 +219,29 @@ SKILLS = {"reach_above": 1, "reach": 1, "grasp": 1, "raise": 0, "release": 0, "h
           "point": 1}                  # name -> how many object names it takes
 
 
+def domain_pieces(domain, state) -> list[Piece]:
+    """The pieces of a state, in an order where each comes after what it stands on: the towers
+    from the domain's towers/1, the looks from its robot_piece/5.  ValueError says what is missing."""
+    from midca.errors import KbError
+    towers = domain.towers(state)
+    if towers is None:
+        raise ValueError(f"domain {domain.name} has no towers/1: nothing to lay out on the table")
+    try:
+        looks = {a["N"]: a for a in domain.ask(state, "robot_piece(N, S, W, H, C)")}
+    except KbError:
+        raise ValueError(f"domain {domain.name} has no robot_piece/5, which says how its pieces "
+                         "look on the table (see kb/README.md, \"On a robot\")") from None
+    pieces = []
+    for tower in towers:
+        for below, name in zip([None] + tower[:-1], tower):
+            if name not in looks:
+                raise ValueError(f"domain {domain.name} says nothing of how {name} looks: add "
+                                 f"robot_piece({name}, Shape, Width, Height, Colour) to its robot.pl")
+            a = looks[name]
+            pieces.append(Piece(name, a["S"], float(a["W"]), float(a["H"]), a["C"], below))
+    return pieces
+
+
 def lay_out(sim: Sim, pieces: list[Piece]) -> None:
     """Put the pieces on the table, each after the one it stands on."""
     from matplotlib.colors import to_rgba

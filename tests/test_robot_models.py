@@ -13,7 +13,7 @@ import pytest
 
 from midca.domain import Domain, Problem, resolve_domain
 from midca.robot import models
-from midca.robot.node import Piece, lay_out
+from midca.robot.node import Piece, domain_pieces, lay_out
 from midca.robot.sim import HZ, TABLE_TOP, Sim
 
 from conftest import MIDCA, midca
@@ -110,17 +110,10 @@ def test_gui_opens_a_pybullet_window_on_a_virtual_display(tmp_path):
     assert "robot: ready (simple model, 4 pieces)" in r.stdout
 
 
-def start_pieces():
+def test_the_domain_says_how_pieces_look_and_perception_reads_the_start_state_back():
     domain = Domain.load("arsonist")
     start = Problem.load(resolve_domain("arsonist") / "problems" / "start.pl").init
-    looks = {a["N"]: a for a in domain.ask(start, "robot_piece(N, S, W, H, C)")}
-    pieces = [Piece(n, looks[n]["S"], looks[n]["W"], looks[n]["H"], looks[n]["C"], below)
-              for tower in domain.towers(start) for below, n in zip([None] + tower[:-1], tower)]
-    return domain, start, pieces
-
-
-def test_the_domain_says_how_pieces_look_and_perception_reads_the_start_state_back():
-    domain, start, pieces = start_pieces()
+    pieces = domain_pieces(domain, start)
     assert {(x.name, x.shape, x.colour) for x in pieces} == {
         ("a", "block", "red"), ("b", "block", "royalblue"), ("c", "block", "forestgreen"),
         ("d", "pyramid", "gold")}
@@ -138,6 +131,14 @@ def test_the_domain_says_how_pieces_look_and_perception_reads_the_start_state_ba
     seen = set(domain.ask(rest, f"perceived([{poses}], [], A)", 1)[0]["A"])
     geometric = {a for a in start if a.startswith(("on(", "ontable(", "clear(", "handempty"))}
     assert seen == geometric
+
+
+def test_a_domain_that_cannot_be_laid_out_says_what_it_lacks():
+    blocks = Domain.load("blocksworld")
+    with pytest.raises(ValueError, match=r"domain blocksworld has no robot_piece/5, which says how"):
+        domain_pieces(blocks, frozenset({"block(a)", "ontable(a)", "clear(a)", "handempty"}))
+    with pytest.raises(ValueError, match="domain meta has no towers/1: nothing to lay out"):
+        domain_pieces(Domain.load("meta"), frozenset())
 
 
 def test_a_piece_of_unknown_colour_or_shape_is_named(tmp_path):

@@ -167,15 +167,15 @@ def test_a_baxter_joint_command_moves_the_arm_and_a_bad_one_is_ignored(node):
 def test_the_domains_skills_build_the_first_towers_with_either_arm(seed):
     # Each piece is taken by the hand on its side, so pieces cross between the hands; a hand
     # left hovering over the tower used to knock the pyramid off when the other brought it.
-    from midca.domain import Domain
+    from midca.domain import Domain, Problem
     from midca.robot import transport as t
-    from midca.robot.node import Piece, RobotNode, lay_out
+    from midca.robot.node import RobotNode, domain_pieces, lay_out
     from midca.robot.sim import HZ, Sim
     domain, s = Domain.load("arsonist"), 0.035
+    start = Problem.load(domain.folder / "problems" / "start.pl").init     # a, b, d; c
     actions = ["unstack(d,b)", "putdown(d)", "pickup(c)", "stack(c,b)", "pickup(d)", "stack(d,c)"]
     with Sim(seed=seed) as sim, t.Bus(DOMAIN + 2) as bus:
-        lay_out(sim, [Piece("a", "block", s, s, "red"), Piece("b", "block", s, s, "blue", on="a"),
-                      Piece("d", "pyramid", s, 0.045, "gold", on="b"), Piece("c", "block", s, s, "green")])
+        lay_out(sim, domain_pieces(domain, start))
         node = RobotNode(sim, bus, seed=seed)
         for action in actions:
             [answer] = domain.ask(frozenset(), f"robot_skills({action}, S)", 1)
