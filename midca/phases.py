@@ -270,11 +270,7 @@ class Act(Phase):
             mem.set("expected", mem.get("state"))
             return {"action": action, "failed": t.reason}
         mem.set("plan", rest)
-        # γ: what the action should have done, by the domain's operators.  Not what the world
-        # says it did: on a robot that is only known by perceiving, and the difference (a block
-        # dropped on the way) is the discrepancy the next Perceive notes.
-        predicted = ctx.domain.apply(mem.get("state"), [action])
-        mem.set("expected", predicted.state if predicted.ok else t.state)
+        mem.set("expected", t.state)             # γ's prediction; Perceive compares what is seen
         return {"action": action}
 
 

@@ -32,6 +32,7 @@ class SimWorld:
         return []
 
     def act(self, action: str, skills=None) -> Transition:
+        """Do the action; the state it should lead to (γ), which here is the state it does."""
         t = self.domain.apply(self.state, [action])
         if t.ok:
             self.state = t.state

@@ -194,12 +194,17 @@ class RobotWorld:
                 self.rest = frozenset(a for a in result.state if not a.startswith(GEOMETRIC))
                 self.state = result.state
             return result
+        before = self.state
         for name, args in skills:
             ok, reason = self.run(name, args)
             if not ok:
                 return Transition(False, self.observe(), 1, action, f"the robot's {name} failed: {reason}")
         self.observe()
-        return Transition(True, self.state)
+        # What the action should have done, by the operators (γ), as the built-in world
+        # answers: what it did is perceived, and a difference (a block dropped on the way)
+        # is the discrepancy the next Perceive notes.
+        predicted = self.domain.apply(before, [action])
+        return predicted if predicted.ok else Transition(True, self.state)
 
     def run(self, skill: str, args: list) -> tuple[bool, str]:
         """Send one skill command and wait for its end (complete or failed); (ok, reason)."""
