@@ -249,6 +249,11 @@ def _destroy(entity) -> None:
         entity.__del__()
 
 
+def _endpoints(handles, data) -> list:
+    """The endpoint records of matched handles (one may leave between the two calls: None)."""
+    return [e for e in map(data, handles) if e is not None]
+
+
 def _poll_until(predicate, timeout: float) -> bool:
     deadline = time.monotonic() + max(0.0, timeout)
     for _ in range(_MAX_ROUNDS):
@@ -292,12 +297,8 @@ class Publisher:
 
     def matched_readers(self) -> list:
         """The DcpsEndpoint records (topic_name, type_name, qos, ...) of the matched readers."""
-        result = []
-        for handle in self._writer.get_matched_subscriptions():
-            endpoint = self._writer.get_matched_subscription_data(handle)
-            if endpoint is not None:
-                result.append(endpoint)
-        return result
+        return _endpoints(self._writer.get_matched_subscriptions(),
+                          self._writer.get_matched_subscription_data)
 
     def close(self) -> None:
         writer, self._writer = self._writer, None
@@ -370,12 +371,8 @@ class Subscription:
 
     def matched_writers(self) -> list:
         """The DcpsEndpoint records (topic_name, type_name, qos, ...) of the matched writers."""
-        result = []
-        for handle in self._reader.get_matched_publications():
-            endpoint = self._reader.get_matched_publication_data(handle)
-            if endpoint is not None:
-                result.append(endpoint)
-        return result
+        return _endpoints(self._reader.get_matched_publications(),
+                          self._reader.get_matched_publication_data)
 
     def close(self) -> None:
         waitset, condition, reader = self._waitset, self._condition, self._reader
