@@ -170,6 +170,7 @@ def _robot_sim_options(p: argparse.ArgumentParser, when: str) -> None:
 
 
 def _check_robot_sim_options(args) -> None:
+    """Refuse, in one line and before any process starts, what the robot could not do."""
     if not 0 <= args.drop_prob <= 1:
         raise UsageError("--drop-prob must be between 0 and 1")
     if not 0 <= args.pose_noise <= 0.05:
@@ -177,6 +178,7 @@ def _check_robot_sim_options(args) -> None:
     from midca.robot.node import SKILLS
     if args.fail_skill is not None and args.fail_skill not in SKILLS:
         raise UsageError(f"unknown skill {args.fail_skill!r} for --fail-skill; known: {', '.join(SKILLS)}")
+    _robot_model_ready(args.model, args.gui)
 
 
 @contextlib.contextmanager
@@ -195,7 +197,6 @@ def _robot(args, node_seconds: float):
     log = tempfile.TemporaryFile("w+")
     if args.robot == "sim":
         _check_robot_sim_options(args)
-        _robot_model_ready(args.model, args.gui)
         from midca.agent import scenario_folder
         world = scenario_folder(args.scenario or args.domain)
         command = [sys.executable, "-m", "midca", "robot", "sim", "--domain", str(world),
@@ -384,7 +385,6 @@ def _robot_model_ready(model: str, gui: bool) -> None:
 def cmd_robot(args) -> int:
     from midca.domain import Domain, Problem, resolve_domain
     _check_robot_sim_options(args)
-    _robot_model_ready(args.model, args.gui)
     domain = Domain.load(args.domain)
     start = Problem.load(resolve_domain(args.domain) / "problems" / "start.pl").init
     from midca.robot import node
