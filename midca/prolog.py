@@ -55,13 +55,17 @@ def janus():
     version = janus_swi.query_once("current_prolog_flag(version, V)")["V"]
     if version < MIN_VERSION:
         raise PrologUnavailable(f"SWI-Prolog {version} is older than 9.1.12; run scripts/setup.sh")
-    for package, name in (("midca", "kb.pl"), ("midca.planners", "htn.pl"),
-                          ("midca.planners", "ground.pl"),
-                          ("midca", "learn.pl")):
-        path = files(package) / name
+    # The Prolog modules find each other through these aliases, wherever the
+    # install put the folders: midca_pl(util) is midca/logic/pl/util.pl, and a
+    # domain's :- include(kb(Path)) reads midca's own kb/Path.
+    for alias, folder in (("midca_pl", files("midca") / "logic" / "pl"),
+                          ("midca_kb", files("midca.kb"))):
+        janus_swi.query_once("retractall(user:file_search_path(A, _)), "
+                             "assertz(user:file_search_path(A, D))", {"A": alias, "D": str(folder)})
+    # Python calls only the exports of these three (kb.pl re-exports the rest).
+    for path in (files("midca") / "logic" / "pl" / "kb.pl", files("midca.planners") / "htn.pl",
+                 files("midca") / "learn" / "foil.pl"):
         janus_swi.query_once("use_module(F)", {"F": str(path)})
-    janus_swi.query_once("retractall(midca_kb:kb_root(_)), assertz(midca_kb:kb_root(D))",
-                         {"D": str(files("midca.kb"))})
     return janus_swi
 
 

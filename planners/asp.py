@@ -1,7 +1,7 @@
 """The ASP planner: the domain's operators, grounded in Prolog, planned by clingo multi-shot.
 
 The horizon grows one step at a time (`step(t)` and `check(t)` of
-planners/plan.lp are grounded for each new t and the goal is asked for with
+planners/asp.lp are grounded for each new t and the goal is asked for with
 the external `query(t)`), so the first plan found is a shortest one.
 """
 from __future__ import annotations
@@ -16,7 +16,7 @@ from midca import prolog
 from midca.domain import Domain
 from midca.planners import Impasse, Limits, Plan
 
-ENCODING = files("midca.planners") / "plan.lp"
+ENCODING = files("midca.planners") / "asp.lp"
 
 
 class _Numbering:

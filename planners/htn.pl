@@ -1,12 +1,12 @@
 :- module(midca_htn,
-          [ htn_plan/4            % +Module, +Tasks, +Options, -Result
+          [ htn_plan/4                          % +Module, +Tasks, +Options, -Result
           ]).
-:- use_module(library(lists)).
-:- use_module(library(option)).
-:- use_module(library(apply)).
-% midca_kb, loaded first by midca.prolog, holds the state.
-:- import(midca_kb:change/3), import(midca_kb:term_text/2), import(midca_kb:in_worker/1),
-   import(midca_kb:message_text/2).
+:- use_module(library(apply), [maplist/3]).
+:- use_module(library(error), [must_be/2]).
+:- use_module(library(lists), [append/3]).
+:- use_module(library(option), [option/3]).
+:- use_module(midca_pl(state), [change/3]).
+:- use_module(midca_pl(util), [term_text/2, text_term/2, in_worker/1, message_text/2]).
 
 /** <module> A SHOP2-style HTN planner over a domain module
 
@@ -14,8 +14,8 @@ Total-order forward decomposition: the first task of the list is expanded
 in the current state; a primitive task is applied with its operator, a
 compound task is replaced by the subtasks of the first method (in file
 order) whose precondition holds, backtracking over methods and bindings.
-The state lives as facts in the domain's module (see midca_kb), changed
-and restored by change/3.
+The state lives as facts in the domain's module (see
+midca/logic/pl/state.pl), changed and restored by change/3.
 
 The planner knows no domain.  Two limits keep it from hanging: a number of
 search nodes and a wall-clock deadline; an unsolvable problem ends in an
@@ -31,6 +31,8 @@ impasse that names the deepest task that could not be accomplished.
 %   number of search nodes.  Module's state is the plan's final state after.
 
 htn_plan(M, Tasks, Options, Result) :-
+    must_be(list, Tasks),
+    must_be(list, Options),
     in_worker(plan(M, Tasks, Options, Result)).
 
 plan(M, Tasks0, Options, Result) :-
@@ -39,7 +41,7 @@ plan(M, Tasks0, Options, Result) :-
     get_time(T0),
     Deadline is T0 + MaxSeconds,
     Search = search(0, MaxNodes, Deadline, none),
-    catch(( maplist(as_term, Tasks0, Tasks),
+    catch(( maplist(text_term, Tasks0, Tasks),      % tasks come from Python as text
             (   seek(Tasks, M, Search, 0, Plan, 0, Cost)
             ->  maplist(term_text, Plan, Texts),
                 Result0 = _{status:plan, actions:Texts, cost:Cost}
@@ -51,9 +53,6 @@ plan(M, Tasks0, Options, Result) :-
           error_result(Error, Result0)),
     arg(1, Search, Nodes),
     Result = Result0.put(nodes, Nodes).
-
-as_term(Text, T) :-                      % tasks come from Python as text
-    (   ( atom(Text) ; string(Text) ) -> term_string(T, Text) ; T = Text ).
 
 error_result(Error, _{status:impasse, reason:Reason}) :-
     error_reason(Error, Reason).

@@ -24,7 +24,11 @@ def test_logic_files_ship_as_package_data():
     assert (kb / "README.md").is_file()
     assert (kb / "domains" / "blocksworld" / "domain.pl").is_file()
     assert (files("midca.planners") / "htn.pl").is_file()
-    assert (files("midca.planners") / "plan.lp").is_file()
+    assert (files("midca.planners") / "asp.lp").is_file()
+    library = files("midca") / "logic" / "pl"
+    for name in ("kb", "load", "source", "state", "gamma", "compile", "lint", "problem", "ground", "util"):
+        assert (library / f"{name}.pl").is_file(), name
+    assert (files("midca") / "learn" / "foil.pl").is_file()
 
 
 def test_setup_again_is_idempotent_and_quick():

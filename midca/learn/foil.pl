@@ -1,10 +1,11 @@
-:- module(midca_learn,
-          [ learn_goal_rules/2      % +Files, -Rules
+:- module(midca_foil,
+          [ learn_goal_rules/2                  % +Files, -Rules
           ]).
-:- use_module(library(apply)).
-:- use_module(library(lists)).
-:- use_module(library(yall)).
-:- import(midca_kb:term_text/2).
+:- use_module(library(apply), [include/3, maplist/3]).
+:- use_module(library(error), [must_be/2]).
+:- use_module(library(lists), [max_member/2, member/2, nth1/3, reverse/2]).
+:- use_module(library(yall), [(>>)/3, (>>)/4]).
+:- use_module(midca_pl(util), [list_goal/2]).
 
 /** <module> Learn goal-formulation rules from labelled example states (FOIL)
 
@@ -12,9 +13,10 @@ An example is example(Label, Goal, State): in State the agent should (pos)
 or should not (neg) formulate Goal.  For each goal shape, learn_goal_rules/2
 grows one clause `learned_goal(Goal) :- Body` greedily, FOIL style: it adds
 the literal, built from the examples' atoms with the goal's constants made
-variables (and the other constants kept, or made anonymous), that best separates the positive examples it still covers from
-the negative ones, until it covers no negative example.  A rule that
-covers no positive example is not kept.
+variables (and the other constants kept, or made anonymous), that best
+separates the positive examples it still covers from the negative ones,
+until it covers no negative example.  A rule that covers no positive
+example is not kept.
 */
 
 %!  learn_goal_rules(+Files, -Rules) is det.
@@ -22,6 +24,7 @@ covers no positive example is not kept.
 %   Rules are the learned clauses, as texts, one per goal shape in Files.
 
 learn_goal_rules(Files, Rules) :-
+    must_be(list, Files),
     findall(example(L, G, S), ( member(F, Files), read_examples(F, L, G, S) ), Examples),
     findall(Name/Arity, ( member(example(_, G, _), Examples), shape(G, Name/Arity) ), Shapes0),
     sort(Shapes0, Shapes),
@@ -51,7 +54,7 @@ learn_shape(Shape, Examples, Text) :-
     grow(Pos, Neg, [], Body),
     reverse(Body, Literals0),
     maplist(instantiate(Vars), Literals0, Literals),
-    list_body(Literals, BodyGoal),
+    list_goal(Literals, BodyGoal),
     with_output_to(string(Text),
                    ( numbervars(learned_goal(Head)-BodyGoal, 0, _, [singletons(true)]),
                      print_clause(learned_goal(Head), BodyGoal) )).
@@ -59,10 +62,6 @@ learn_shape(Shape, Examples, Text) :-
 print_clause(Head, true) :- !, format("~q.", [Head]).
 print_clause(Head, Body) :- format("~W :- ~W.", [Head, [quoted(true), numbervars(true)],
                                                  Body, [quoted(true), numbervars(true)]]).
-
-list_body([], true).
-list_body([L], L) :- !.
-list_body([L|Ls], (L, B)) :- list_body(Ls, B).
 
 %   generalise(+Goal, -Head, -Vars): Head is Goal with its constants as
 %   variables, Vars those variables in order.

@@ -1,11 +1,11 @@
 :- module(midca_ground,
-          [ ground_actions/2      % +Module, -Result
+          [ ground_actions/2                    % +Module, -Result
           ]).
-:- use_module(library(apply)).
-:- use_module(library(lists)).
-:- import(midca_kb:term_text/2).
-:- import(midca_kb:fluent/2).
-:- import(midca_kb:message_text/2).
+:- use_module(library(apply), [maplist/3]).
+:- use_module(library(lists), [member/2]).
+:- use_module(midca_pl(compile), [domain_action/6]).
+:- use_module(midca_pl(state), [fluent/2]).
+:- use_module(midca_pl(util), [term_text/2, goal_call/3, message_text/2]).
 
 /** <module> Ground a domain's operators for the ASP planner
 
@@ -40,11 +40,10 @@ ground_error(Error, error(Msg)) :-
     message_text(Error, Text),
     format(string(Msg), "grounding the operators raised an error: ~w", [Text]).
 
-
 %   changing(+M, -PIs): predicates that some operator adds or deletes.
 
 changing(M, PIs) :-
-    findall(N/A, ( catch(M:operator(_, _, Del, Add), _, fail),
+    findall(N/A, ( domain_action(M, operator, _, _, Del, Add),
                    ( member(E, Del) ; member(E, Add) ),
                    callable(E), functor(E, N, A) ),
             PIs0),
@@ -52,7 +51,7 @@ changing(M, PIs) :-
 
 closure(M, Changing, Actions) :-
     findall(a(H, Pos, Neg, Del, Add),
-            ( catch(M:operator(H, Pre, Del, Add), _, fail),
+            ( domain_action(M, operator, H, Pre, Del, Add),
               relaxed(Pre, M, Changing, H, Pos, Neg),
               ( ground(H-Del-Add) -> true
               ; throw(midca_ground_error("operator effects not ground after its preconditions"))
@@ -100,37 +99,26 @@ unground_error(H, L) :-
     format(string(Msg), "operator ~w: negated precondition ~w has unbound variables", [HT, LT]),
     throw(midca_ground_error(Msg)).
 
-%   depends_on(+M, +Goal, +Changing): Goal is an axiom whose clauses reach a
-%   changing predicate.
+%   depends_on(+M, +Goal, +Changing): Goal calls, directly or through the
+%   clauses of axioms, a changing predicate.
 
 depends_on(M, G, Ch) :-
-    depends_on(M, G, Ch, [], _).
+    depends_on(M, G, Ch, []).
 
-depends_on(_, G, _, Seen, Seen) :- var(G), !, fail.
-depends_on(_, G, Ch, Seen, Seen) :- changing_atom(G, Ch), !.
-depends_on(M, G, Ch, Seen0, Seen) :-
-    control(G, Args),
-    !,
-    member(A, Args),
-    depends_on(M, A, Ch, Seen0, Seen).
-depends_on(M, G, Ch, Seen0, Seen) :-
-    callable(G),
-    functor(G, N, A),
-    \+ memberchk(N/A, Seen0),
-    \+ fluent(M, N/A),
-    predicate_property(M:G, dynamic),
-    functor(G1, N, A),
-    clause(M:G1, Body),
-    depends_on(M, Body, Ch, [N/A|Seen0], Seen),
+depends_on(M, G, Ch, Seen) :-
+    goal_call(M, G, Call),
+    (   changing_atom(Call, Ch)
+    ->  true
+    ;   callable(Call),
+        functor(Call, N, A),
+        \+ memberchk(N/A, Seen),
+        \+ fluent(M, N/A),
+        predicate_property(M:Call, dynamic),
+        functor(Head, N, A),
+        clause(M:Head, Body),
+        depends_on(M, Body, Ch, [N/A|Seen])
+    ),
     !.
-
-control((A, B), [A, B]).
-control((A ; B), [A, B]).
-control((A -> B), [A, B]).
-control(\+ A, [A]).
-control(not(A), [A]).
-control(findall(_, G, _), [G]).
-control(forall(C, A), [C, A]).
 
 action_dict(a(H, Pos, Neg, Del, Add),
             _{name:HT, pre:PT, pre_not:NT, del:DT, add:AT}) :-

@@ -1,7 +1,7 @@
 % Sequential STRIPS planning, multi-shot: one action per step, horizon grown
 % by the caller one step at a time, so the first plan found is a shortest one.
 %
-% Input (from ground.pl, actions and atoms numbered by the caller):
+% Input (from midca/logic/pl/ground.pl, actions and atoms numbered by the caller):
 %   action(A).  pre(A,F).  pre_not(A,F).  del(A,F).  add(A,F).
 %   init(F).  goal(F).  goal_not(F).
 % Output:

@@ -1,0 +1,137 @@
+:- module(midca_problem,
+          [ kb_read_problem/2,                  % +File, -Problem
+            kb_generate/4                       % +Module, +Size, +Seed, -Result
+          ]).
+:- use_module(library(apply), [foldl/4, maplist/3]).
+:- use_module(library(lists), [member/2]).
+:- use_module(library(yall), [(>>)/5]).
+:- use_module(midca_pl(source), [collect_findings/2, note/5, note_read_error/2, included_file/4]).
+:- use_module(midca_pl(util), [term_text/2, message_text/2]).
+
+/** <module> Problem files: reading them, and writing the ones a generator draws
+
+A problem file holds facts, not a program: init(Atoms), goal(Literals),
+tasks(Tasks) and, in a history file, discrepancy(Expected, Observed).  It
+is read term by term without loading anything, so a problem never adds
+clauses to a domain; what is wrong in it is a finding, as for a domain's
+files (see source.pl).
+
+```prolog
+init([block(a), block(b), ontable(a), ontable(b), clear(a), clear(b), handempty]).
+goal([on(a, b)]).
+```
+*/
+
+                 /*******************************
+                 *           READING            *
+                 *******************************/
+
+%!  kb_read_problem(+File, -Problem) is det.
+%
+%   Read a problem file: a dict with keys init, goal and tasks (lists of
+%   texts; a missing one is []), history (the discrepancy(Expected,
+%   Observed) facts in file order, as dicts with keys expected and
+%   observed), has_init and findings (as for kb_load/4).
+
+kb_read_problem(File, _{init:Init, goal:Goal, tasks:Tasks, history:History,
+                         has_init:HasInit, findings:Findings}) :-
+    collect_findings(read_problem_file(File, Terms), Findings),
+    problem_part(init, Terms, Init),
+    problem_part(goal, Terms, Goal),
+    problem_part(tasks, Terms, Tasks),
+    findall(_{expected:E, observed:O}, member(discrepancy-[E, O], Terms), History),
+    ( memberchk(init-_, Terms) -> HasInit = true ; HasInit = false ).
+
+read_problem_file(File, Terms) :-
+    (   exists_file(File)
+    ->  setup_call_cleanup(open(File, read, S), read_problem(S, File, Terms), close(S))
+    ;   note(error, File, 0, "no such file", []),
+        Terms = []
+    ).
+
+%   read_problem(+Stream, +File, -Terms): Key-Texts for each fact, in order.
+
+read_problem(S, File, Terms) :-
+    findall(Key-Texts, problem_term(S, File, Key, Texts), Terms).
+
+problem_term(S, File, Key, Texts) :-
+    repeat,
+      catch(read_term(S, T, [term_position(P), syntax_errors(error)]),
+            E, (note_read_error(File, E), T = '$skip')),
+      (   T == end_of_file
+      ->  !, fail
+      ;   T == '$skip'
+      ->  fail
+      ;   T = (:- include(Spec))
+      ->  stream_position_data(line_count, P, Line),
+          problem_include(Spec, File, Line, Key, Texts)
+      ;   stream_position_data(line_count, P, Line),
+          problem_fact(T, File, Line, Key, Texts)
+      ).
+
+%   problem_include(+Spec, +File, +Line, -Key, -Texts): the facts of an
+%   included problem file, on backtracking.
+
+problem_include(Spec, File, Line, Key, Texts) :-
+    included_file(Spec, File, Line, Inc),
+    setup_call_cleanup(open(Inc, read, S), read_problem(S, Inc, Terms), close(S)),
+    member(Key-Texts, Terms).
+
+problem_fact(T, File, Line, Key, Texts) :-
+    (   T =.. [Key, List], memberchk(Key, [init, goal, tasks])
+    ->  (   is_list(List), ground(List)
+        ->  maplist(term_text, List, Texts)
+        ;   note(error, File, Line, "~w/1 must hold a list of ground atoms", [Key]), fail
+        )
+    ;   T = discrepancy(Expected, Observed)
+    ->  (   is_list(Expected), is_list(Observed), ground(Expected-Observed)
+        ->  Key = discrepancy,
+            maplist(term_text, Expected, E), maplist(term_text, Observed, O),
+            Texts = [E, O]
+        ;   note(error, File, Line, "discrepancy/2 holds two lists of ground literals: expected, observed", []),
+            fail
+        )
+    ;   T = (:- _)
+    ->  fail
+    ;   note(warning, File, Line,
+             "ignored: a problem file holds init/1, goal/1, tasks/1 and discrepancy/2", []),
+        fail
+    ).
+
+problem_part(Key, Terms, Texts) :-
+    (   memberchk(Key-Texts, Terms) -> true ; Texts = [] ).
+
+                 /*******************************
+                 *           WRITING            *
+                 *******************************/
+
+%!  kb_generate(+Module, +Size, +Seed, -Result) is det.
+%
+%   Result is a dict: text, a problem file drawn by the domain's
+%   generate(+Size, -Init, -Goal) with the random generator seeded by Seed;
+%   or error, a text saying why there is none.
+
+kb_generate(M, Size, Seed, Result) :-
+    (   \+ current_predicate(M:generate/3)
+    ->  Result = _{error:"no generator: define generate(+Size, -Init, -Goal)"}
+    ;   set_random(seed(Seed)),
+        catch(( once(M:generate(Size, Init, Goal)) -> Outcome = ok ; Outcome = failed ),
+              E, Outcome = raised(E)),
+        generated(Outcome, Size, Seed, Init, Goal, Result)
+    ).
+
+generated(ok, Size, Seed, Init, Goal, _{text:Text}) :-
+    with_output_to(string(Text),
+                   ( format("% A random problem of size ~w, seed ~w (written by midca gen).~n",
+                            [Size, Seed]),
+                     write_list(init, Init),
+                     write_list(goal, Goal) )).
+generated(failed, _, _, _, _, _{error:"the generator failed"}).
+generated(raised(E), _, _, _, _, _{error:Msg}) :-
+    message_text(E, Text),
+    format(string(Msg), "the generator raised an error: ~w", [Text]).
+
+write_list(Name, Atoms) :-
+    format("~w([ ", [Name]),
+    foldl([A, Sep0, ',\n       ']>>(write(Sep0), term_text(A, T), write(T)), Atoms, '', _),
+    format("~n     ]).~n", []).

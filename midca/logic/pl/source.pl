@@ -1,0 +1,145 @@
+:- module(midca_source,
+          [                                     % Findings
+            collect_findings/2,                 % :Goal, -Findings
+            note/5,                             % +Severity, +File, +Line, +Format, +Args
+            note_read_error/2,                  % +File, +Error
+                                                % The source store
+            add_source/5,                       % +Module, +Term, +File, +Line, +VarNames
+            source/5,                           % ?Module, ?Term, ?File, ?Line, ?VarNames
+            forget_sources/1,                   % +Module
+                                                % Included files
+            included_file/4                     % +Spec, +File, +Line, -Path
+          ]).
+:- use_module(midca_pl(util), [message_text/2]).
+
+/** <module> A user's files: what was read from them and what is wrong in them
+
+Everything that reads or checks a user's files (the loader, the compiler,
+the linter and the problem reader) notes what it finds here, and the loader
+keeps here each term it read with its file and line, so that what is found
+later (by the compiler and the linter) still points at the user's line.
+
+Findings are returned to Python as a list of dicts (severity, file, line,
+message) rather than thrown: a file with three mistakes should report all
+three, so reading goes on after each.  That is a deliberate exception to
+midca's use of library(error) for everything else.
+*/
+
+:- dynamic source_/5.                   % Module, Term, File, Line, VarNames
+:- thread_local finding_/4.             % Severity, File, Line, Message
+
+                 /*******************************
+                 *           FINDINGS           *
+                 *******************************/
+
+:- meta_predicate collect_findings(0, -).
+
+%!  collect_findings(:Goal, -Findings) is semidet.
+%
+%   Run Goal once and collect what it noted (note/5), in order, as dicts
+%   with keys severity (error or warning), file, line and message.  Fails
+%   if Goal fails (a reader of files should not: it notes what it cannot
+%   read and goes on).
+
+collect_findings(Goal, Findings) :-
+    retractall(finding_(_, _, _, _)),
+    once(Goal),
+    findall(_{severity:S, file:F, line:L, message:Msg},
+            retract(finding_(S, F, L, Msg)), Findings).
+
+%!  note(+Severity, +File, +Line, +Format, +Args) is det.
+%
+%   Note a finding: Severity is error or warning, Line 0 when unknown, and
+%   the message is Format with Args, as for format/2.
+
+note(Severity, File, Line, Format, Args) :-
+    format(string(Msg), Format, Args),
+    assertz(finding_(Severity, File, Line, Msg)).
+
+%!  note_read_error(+File, +Error) is det.
+%
+%   Note Error, raised while reading File, as an error finding: a syntax
+%   error at its line, as `syntax error: operator expected`.
+
+note_read_error(File, error(syntax_error(What), Context)) :-
+    !,
+    (   Context = stream(_, Line, _, _) -> true
+    ;   Context = file(_, Line, _, _) -> true
+    ;   Line = 0
+    ),
+    (   atom(What)
+    ->  atomic_list_concat(Words, '_', What),
+        atomic_list_concat(Words, ' ', Text)
+    ;   term_string(What, Text)
+    ),
+    note(error, File, Line, "syntax error: ~w", [Text]).
+note_read_error(File, E) :-
+    message_text(E, Text),
+    note(error, File, 0, "~w", [Text]).
+
+                 /*******************************
+                 *         SOURCE STORE         *
+                 *******************************/
+
+%!  add_source(+Module, +Term, +File, +Line, +VarNames) is det.
+%
+%   Remember that Term, loaded into Module, was read at File:Line with the
+%   variable names VarNames (as read_term/3 gives them).
+
+add_source(M, T, File, Line, Vs) :-
+    assertz(source_(M, T, File, Line, Vs)).
+
+%!  source(?Module, ?Term, ?File, ?Line, ?VarNames) is nondet.
+%
+%   Term was loaded into Module from File:Line; in the order read.
+
+source(M, T, File, Line, Vs) :-
+    source_(M, T, File, Line, Vs).
+
+%!  forget_sources(+Module) is det.
+%
+%   Forget what was loaded into Module.
+
+forget_sources(M) :-
+    retractall(source_(M, _, _, _, _)).
+
+                 /*******************************
+                 *        INCLUDED FILES        *
+                 *******************************/
+
+%!  included_file(+Spec, +File, +Line, -Path) is semidet.
+%
+%   Path is the absolute path of the file that `:- include(Spec)` at
+%   File:Line names: a plain name is relative to File's folder, and kb(Rel)
+%   relative to midca's own kb/ folder (the file search path midca_kb, set
+%   by midca.prolog); `.pl` is added to a name without an extension.  When
+%   Spec is neither, or names no file, an error is noted and it fails.
+
+included_file(Spec, File, Line, Path) :-
+    (   include_file(Spec, File, Path0)
+    ->  (   exists_file(Path0)
+        ->  Path = Path0
+        ;   note(error, File, Line, "include: no such file ~w", [Path0]),
+            fail
+        )
+    ;   note(error, File, Line, "include/1 takes a file name relative to the including file, or kb(Path), not ~q", [Spec]),
+        fail
+    ).
+
+include_file(kb(Rel), _, Path) :-
+    !,
+    with_extension(Rel, Rel1),
+    absolute_file_name(midca_kb(Rel1), Path, [solutions(first)]).
+include_file(Rel, File, Path) :-
+    ( atom(Rel) ; string(Rel) ),
+    !,
+    with_extension(Rel, Rel1),
+    file_directory_name(File, Dir),
+    absolute_file_name(Rel1, Path, [relative_to(Dir)]).
+
+with_extension(Rel0, Rel) :-
+    format(atom(Rel1), '~w', [Rel0]),
+    (   file_name_extension(_, '', Rel1)
+    ->  file_name_extension(Rel1, pl, Rel)
+    ;   Rel = Rel1
+    ).

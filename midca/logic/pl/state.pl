@@ -1,0 +1,231 @@
+:- module(midca_state,
+          [                                     % Declarations
+            fluent/2,                           % ?Module, ?Name/Arity
+            declare_state/1,                    % +Module
+            known_predicates/2,                 % +Module, -Text
+                                                % The state and the goal
+            kb_set_state/3,                     % +Module, +Atoms, -Errors
+            kb_check_atoms/3,                   % +Module, +Literals, -Errors
+            kb_state/2,                         % +Module, -Atoms
+            kb_set_goal/3,                      % +Module, +Goal, -Errors
+            kb_towers/3,                        % +Module, +State, -Towers
+                                                % Changing the state
+            change/3,                           % +Module, +Deletes, +Adds
+            apply_effects/3                     % +Module, +Deletes, +Adds
+          ]).
+:- use_module(library(apply), [maplist/3]).
+:- use_module(library(error), [must_be/2]).
+:- use_module(library(lists), [member/2]).
+:- use_module(midca_pl(util), [term_text/2, text_term/2, pi_list/2, message_text/2]).
+
+/** <module> A domain's state: the facts of its declared predicates
+
+The state of the world is held as dynamic facts of the domain's declared
+predicates (predicate/1, and the types of type/1) inside the domain's
+module: preconditions are then plain Prolog goals and axioms plain Prolog
+clauses over the state.  Atoms come from Python as text (or as terms) and
+are checked against the declarations before they become facts; what is
+not a ground atom of a declared predicate is answered as Text-Reason, for
+Python to report.
+
+```
+?- kb_set_state(M, ["ontable(a)", "ontabel(b)"], Errors).
+Errors = ["ontabel(b)"-"unknown predicate ontabel/1 (declared: block/1, ...)"].
+```
+*/
+
+                 /*******************************
+                 *          DECLARATIONS        *
+                 *******************************/
+
+%!  fluent(?Module, ?PI) is nondet.
+%
+%   PI is Name/Arity of a predicate whose facts make up Module's state: one
+%   declared with predicate/1, or a type declared with type/1,2.
+
+fluent(M, N/A) :-
+    current_predicate(M:predicate/1),
+    M:predicate(P),
+    callable(P),
+    functor(P, N, A).
+fluent(M, T/1) :-
+    current_predicate(M:type/1),
+    M:type(T),
+    atom(T).
+fluent(M, T/1) :-
+    current_predicate(M:type/2),
+    M:type(T, _),
+    atom(T).
+
+%!  declare_state(+Module) is det.
+%
+%   Make every fluent of Module dynamic, so that a state without any of
+%   its facts answers false rather than raising an existence error.
+
+declare_state(M) :-
+    forall(fluent(M, N/A), catch(M:dynamic(N/A), _, true)).
+
+%!  known_predicates(+Module, -Text) is det.
+%
+%   Text lists Module's fluents, `a/1, b/2`: what a message about an
+%   unknown predicate says is known.
+
+known_predicates(M, Text) :-
+    findall(PI, fluent(M, PI), PIs),
+    pi_list(PIs, Text).
+
+                 /*******************************
+                 *     THE STATE AND THE GOAL   *
+                 *******************************/
+
+%!  kb_set_state(+Module, +Atoms, -Errors) is det.
+%
+%   Make Atoms (a list of texts or terms, or one text of a Prolog list of
+%   atoms, which is read faster) the state of Module.  Errors lists the
+%   texts that are not ground atoms of a declared predicate, each as
+%   Text-Reason.  Facts are stored in the standard order of terms, whatever
+%   the order of Atoms, so that what enumerates them is deterministic.
+
+kb_set_state(M, Atoms, Errors) :-
+    forall(fluent(M, N/A), ( functor(H, N, A), retractall(M:H) )),
+    (   text(Atoms)                   % the whole state as one text "[a,b]": one parse
+    ->  joined_terms(Atoms, M, Terms, Errors)
+    ;   must_be(list, Atoms),
+        checked_list(Atoms, M, atom, Terms, Errors)
+    ),
+    sort(Terms, Sorted),
+    forall(member(T, Sorted), assertz(M:T)).
+
+text(T) :- atom(T), T \== [], !.
+text(T) :- string(T).
+
+joined_terms(Text, M, Terms, Errors) :-
+    (   catch(term_string(List, Text), _, fail), is_list(List)
+    ->  checked_list(List, M, atom, Terms, Errors)
+    ;   Terms = [], Errors = [Text-"the state cannot be read"]
+    ).
+
+%   checked_list(+Texts, +M, +Kind, -Terms, -Errors): the terms of the Texts
+%   that are good literals of Kind, and Text-Reason for the others.
+
+checked_list([], _, _, [], []).
+checked_list([Text|Xs], M, Kind, Ts, Es) :-
+    checked(Kind, M, Text, Result),
+    (   Result = ok(T)
+    ->  Ts = [T|Ts1], Es = Es1
+    ;   Result = bad(Why),
+        Ts = Ts1, Es = [Text-Why|Es1]
+    ),
+    checked_list(Xs, M, Kind, Ts1, Es1).
+
+%!  kb_check_atoms(+Module, +Literals, -Errors) is det.
+%
+%   Errors lists, as Text-Reason, the literals (atoms, or not(Atom)) that
+%   are not ground atoms of a declared predicate; the state is untouched.
+
+kb_check_atoms(M, Literals, Errors) :-
+    must_be(list, Literals),
+    checked_list(Literals, M, literal, _, Errors).
+
+%   checked(+Kind, +M, +Text, -Result): Result is ok(Term) when Text denotes
+%   a ground atom of a declared predicate (Kind atom) or also the negation
+%   not(Atom) of one (Kind literal), else bad(Reason).
+
+checked(Kind, M, Text, Result) :-
+    catch(text_term(Text, T), E, true),
+    (   nonvar(E)
+    ->  message_text(E, Why0),
+        format(string(Why), "cannot be read: ~w", [Why0]),
+        Result = bad(Why)
+    ;   ( Kind == literal, T = not(A) -> true ; A = T ),
+        (   atom_problem(M, A, Why)
+        ->  Result = bad(Why)
+        ;   Result = ok(T)
+        )
+    ).
+
+%   atom_problem(+M, +T, -Why): T is not a ground atom of a declared predicate.
+
+atom_problem(_, T, "not an atom") :- \+ callable(T), !.
+atom_problem(_, T, "not ground") :- \+ ground(T), !.
+atom_problem(M, T, Why) :-
+    functor(T, N, A),
+    \+ fluent(M, N/A),
+    known_predicates(M, Known),
+    format(string(Why), "unknown predicate ~w/~w (declared: ~w)", [N, A, Known]).
+
+%!  kb_state(+Module, -Atoms) is det.
+%
+%   Atoms are the texts of the facts that make up Module's state, sorted.
+
+kb_state(M, Atoms) :-
+    findall(S, ( fluent(M, N/A), functor(H, N, A), M:H, term_text(H, S) ), Atoms0),
+    sort(Atoms0, Atoms).
+
+%!  kb_set_goal(+Module, +Goal, -Errors) is det.
+%
+%   Make Goal (a list of literals: atoms, `not(Atom)` allowed) the goal/1
+%   facts of Module, which methods and axioms may consult during planning.
+%   Errors as for kb_check_atoms/3; those literals are left out.
+
+kb_set_goal(M, Goal, Errors) :-
+    must_be(list, Goal),
+    retractall(M:goal(_)),
+    checked_list(Goal, M, literal, Literals, Errors),
+    forall(member(L, Literals), assertz(M:goal(L))).
+
+%!  kb_towers(+Module, +State, -Towers) is semidet.
+%
+%   Towers (lists of texts, bottom first) that the domain's towers/1 draws
+%   State as; fails when the domain has no towers/1.
+
+kb_towers(M, State, Towers) :-
+    current_predicate(M:towers/1),
+    kb_set_state(M, State, _),
+    M:towers(Towers0),
+    maplist(maplist(term_text), Towers0, Towers).
+
+                 /*******************************
+                 *       CHANGING THE STATE     *
+                 *******************************/
+
+%!  change(+Module, +Deletes, +Adds) is nondet.
+%
+%   Apply a STRIPS effect, (S - Deletes) + Adds, to Module's state.  On
+%   backtracking the state is restored (and change/3 fails), which lets a
+%   planner search over a state held as facts.
+
+change(M, Del, Add) :-
+    effects(M, Del, Add, Removed, Added),
+    (   true
+    ;   undo(M, Removed, Added),
+        fail
+    ).
+
+%!  apply_effects(+Module, +Deletes, +Adds) is det.
+%
+%   Apply a STRIPS effect, (S - Deletes) + Adds, to Module's state for good.
+
+apply_effects(M, Del, Add) :-
+    effects(M, Del, Add, _, _).
+
+%   effects(+M, +Del, +Add, -Removed, -Added): the facts that applying the
+%   effect really removed and added, for undo/3.
+
+effects(M, Del, Add, Removed, Added) :-
+    removed(Del, M, Removed),
+    added(Add, M, Added).
+
+removed([], _, []).
+removed([D|Ds], M, Rs) :-
+    (   retract(M:D) -> Rs = [D|Rs1] ; Rs = Rs1 ),
+    removed(Ds, M, Rs1).
+
+added([], _, []).
+added([A|As], M, Rs) :-
+    (   M:A -> Rs = Rs1 ; assertz(M:A), Rs = [A|Rs1] ),
+    added(As, M, Rs1).
+
+undo(M, Removed, Added) :-
+    forall(member(A, Added), retract(M:A)),
+    forall(member(R, Removed), assertz(M:R)).

@@ -1,0 +1,198 @@
+:- module(midca_util,
+          [                                     % Atoms as text
+            term_text/2,                        % ?Term, ?Text
+            text_term/2,                        % +Text, -Term
+            pi_list/2,                          % +PIs, -Text
+                                                % Errors as text
+            message_text/2,                     % +Error, -Text
+                                                % Goals
+            goal_call/3,                        % +Module, +Goal, -Call
+            list_goal/2,                        % +Goals, -Goal
+                                                % Threads
+            in_worker/1                         % :Goal
+          ]).
+:- use_module(library(apply), [maplist/3, exclude/3]).
+:- use_module(library(lists), [append/3, member/2]).
+:- use_module(library(prolog_code), [comma_list/2]).
+
+/** <module> What every part of midca's Prolog library needs
+
+Atoms cross between Prolog and Python as text: term_text/2 writes a term
+the one way midca writes it (`on(a,b)`), and text_term/2 reads it back.
+
+goal_call/3 is the one goal walker: the linter uses it to find calls to
+undefined predicates, the grounder to find axioms over changing facts.  It
+knows the control constructs and follows the meta-arguments of every
+meta-predicate (findall/3, forall/2, maplist/2, ...) by their declaration,
+so the two never disagree on what a goal calls.
+
+```
+?- goal_call(user, (a, \+ findall(X, b(X), _)), C).
+C = a ;
+C = findall(X, b(X), _) ;
+C = b(X).
+```
+*/
+
+                 /*******************************
+                 *         ATOMS AS TEXT        *
+                 *******************************/
+
+%!  term_text(?Term, ?Text) is det.
+%
+%   Text is the canonical text of Term, as midca exchanges atoms with
+%   Python: quoted, with standard spacing (`on(a,b)`).  With Text given,
+%   Term is the term Text denotes.
+
+term_text(T, S) :-
+    (   var(S)
+    ->  with_output_to(string(S), write_term(T, [quoted(true), spacing(standard)]))
+    ;   term_string(T, S)
+    ).
+
+%!  text_term(+Text, -Term) is det.
+%
+%   Term is the term that Text (a string or an atom) denotes; any other
+%   term is taken as it is, so callers may pass texts or terms.
+%
+%   @error syntax_error(Message) if Text cannot be read.
+
+text_term(Text, T) :-
+    (   ( string(Text) ; atom(Text) )
+    ->  term_string(T, Text)
+    ;   T = Text
+    ).
+
+%!  pi_list(+PIs, -Text) is det.
+%
+%   Text is `a/1, b/2` for the list of Name/Arity PIs, sorted and without
+%   duplicates: how messages name what is known.
+
+pi_list(PIs0, Text) :-
+    sort(PIs0, PIs),
+    maplist(pi_text, PIs, Texts),
+    atomic_list_concat(Texts, ', ', Text).
+
+pi_text(N/A, S) :-
+    format(string(S), "~w/~w", [N, A]).
+
+                 /*******************************
+                 *        ERRORS AS TEXT        *
+                 *******************************/
+
+%!  message_text(+Error, -Text) is det.
+%
+%   Text is what SWI-Prolog would print for Error (message_to_string/2),
+%   its lines trimmed and joined into one: a finding or a reason is one
+%   line.
+
+message_text(E, Text) :-
+    message_to_string(E, S),
+    split_string(S, "\n", " \t", Lines0),
+    exclude(==(""), Lines0, Lines),
+    atomic_list_concat(Lines, ' ', A),
+    atom_string(A, Text).
+
+                 /*******************************
+                 *             GOALS            *
+                 *******************************/
+
+%!  goal_call(+Module, +Goal, -Call) is nondet.
+%
+%   Call is, on backtracking, each goal that running Goal in Module calls:
+%   Goal itself unless it is a control construct (`,`, `;`, `->`, `*->`,
+%   `\+`) or a module-qualified goal, then the goals inside those, and the
+%   goals in the meta-arguments of a meta-predicate, with the extra
+%   arguments its declaration adds (`maplist(p, L)` calls `p(_)`).  A
+%   variable calls nothing known in advance; a Call that is no callable
+%   term is a mistake for the caller to report.
+
+goal_call(_, G, _) :-
+    var(G),
+    !,
+    fail.
+goal_call(M, _:G, Call) :-
+    !,
+    goal_call(M, G, Call).
+goal_call(M, G, Call) :-
+    control(G, Parts),
+    !,
+    member(P, Parts),
+    goal_call(M, P, Call).
+goal_call(M, G, Call) :-
+    (   Call = G
+    ;   callable(G),
+        predicate_property(M:G, meta_predicate(Spec)),
+        arg(I, Spec, S),
+        meta_goal(S, G, I, Sub),
+        goal_call(M, Sub, Call)
+    ).
+
+control((A, B), [A, B]).
+control((A ; B), [A, B]).
+control((A -> B), [A, B]).
+control((A *-> B), [A, B]).
+control(\+ A, [A]).
+
+%   meta_goal(+Spec, +Goal, +I, -Sub): the I-th argument of Goal, declared
+%   Spec, is a goal that is called as Sub.
+
+meta_goal(N, G, I, Sub) :-
+    integer(N),
+    arg(I, G, A),
+    extended(A, N, Sub).
+meta_goal(^, G, I, Sub) :-
+    arg(I, G, A),
+    bare_goal(A, Sub).
+
+extended(G, 0, G) :- !.
+extended(G, _, G) :- \+ callable(G), !.      % a variable or a mistake: nothing to add
+extended(G, N, G1) :-
+    length(Extra, N),
+    G =.. L0,
+    append(L0, Extra, L1),
+    G1 =.. L1.
+
+bare_goal(G, G) :- var(G), !.
+bare_goal(_^G0, G) :- !, bare_goal(G0, G).
+bare_goal(G, G).
+
+%!  list_goal(+Goals, -Goal) is det.
+%
+%   Goal is the conjunction of the list Goals, `true` for the empty list.
+
+list_goal([], true) :- !.
+list_goal(Goals, Goal) :-
+    comma_list(Goal, Goals).
+
+                 /*******************************
+                 *            THREADS           *
+                 *******************************/
+
+%!  in_worker(:Goal) is semidet.
+%
+%   Run Goal once in a Prolog thread of its own and take its bindings back;
+%   an error of Goal is thrown again here.  Deep searches grow Prolog's
+%   stacks many times; in janus's embedded main thread each growth is
+%   several times slower than in a thread (measured: 3.1 s against 0.5 s
+%   of stack shifts for a 10,000-block plan).
+
+:- meta_predicate in_worker(0).
+
+in_worker(Goal) :-
+    thread_self(Me),
+    thread_create(worker(Me, Goal), Id, []),
+    thread_join(Id, _),
+    thread_get_message(Me, midca_worker(Id, Outcome)),
+    (   Outcome = true(Goal) -> true
+    ;   Outcome = error(E) -> throw(E)
+    ;   fail
+    ).
+
+worker(Parent, Goal) :-
+    thread_self(Id),
+    (   catch(Goal, E, true)
+    ->  ( var(E) -> Outcome = true(Goal) ; Outcome = error(E) )
+    ;   Outcome = false
+    ),
+    thread_send_message(Parent, midca_worker(Id, Outcome)).
