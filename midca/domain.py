@@ -98,9 +98,10 @@ class Domain:
 
     def generate(self, size: int, seed: int = 0) -> str:
         """A random problem file of the given size from the domain's generate/3."""
-        r = prolog.once("kb_generate(M, N, S, R)", M=self.module, N=size, S=seed)["R"]
-        if "error" in r:
-            raise KbError(f"domain {self.name}: {r['error']}")
+        try:
+            r = prolog.once("kb_generate(M, N, S, R)", M=self.module, N=size, S=seed)["R"]
+        except prolog.QueryError as e:    # no generate/3, or it failed or raised
+            raise KbError(f"domain {self.name}: {e}") from None
         return r["text"]
 
     # -- state ---------------------------------------------------------------
@@ -135,10 +136,11 @@ class Domain:
 
     def ask(self, state: Iterable[str], query: str, most: int = 1000) -> list[dict]:
         """The solutions of a Prolog query over `state`, as dicts of its variables' values."""
-        r = prolog.once("kb_ask(M, S, Q, N, A)", M=self.module, S=joined(state), Q=query, N=most)["A"]
-        if isinstance(r, dict) or not isinstance(r, list):
-            raise KbError(f"{self.name}: the query {query} failed: {r}")
-        return r
+        try:
+            return prolog.once("kb_ask(M, S, Q, N, A)", M=self.module, S=joined(state), Q=query,
+                               N=most)["A"]
+        except prolog.QueryError as e:
+            raise KbError(f"{self.name}: the query {query} failed: {e}") from None
 
     def towers(self, state: Iterable[str]) -> list[list[str]] | None:
         """The state as towers (bottom first), if the domain defines towers/1 to draw it."""

@@ -69,9 +69,22 @@ def janus():
     return janus_swi
 
 
+class QueryError(RuntimeError):
+    """A Prolog query raised an error; the message is SWI-Prolog's, on one line."""
+
+
 def once(query: str, **inputs) -> dict:
-    """The bindings of the first answer of `query`; a query that fails is a bug in midca."""
-    r = janus().query_once(query, inputs)
+    """The bindings of the first answer of `query`.
+
+    An error that the query raises becomes a QueryError (what SWI-Prolog says about
+    it, never the raw error term); a query that fails is a bug in midca.
+    """
+    jn = janus()
+    try:
+        r = jn.query_once(query, inputs)
+    except jn.PrologError as e:
+        lines = [line.strip() for line in str(e).splitlines() if line.strip()]
+        raise QueryError(lines[0] if lines else "an error without a message") from e
     if r.get("truth") is not True:
         raise RuntimeError(f"internal error: the Prolog query {query!r} failed")
     return r

@@ -135,7 +135,8 @@ def test_gen_writes_a_problem_and_never_overwrites(tmp_path):
 def test_gen_without_a_generator_says_so(tmp_path):
     r = midca("gen", "arsonist", "--blocks", "3", cwd=tmp_path)
     assert r.returncode == 1
-    assert r.stderr.strip() == "domain arsonist: no generator: define generate(+Size, -Init, -Goal)"
+    assert r.stderr.strip() == ("domain arsonist: Unknown procedure: generate/3 "
+                                "(define generate(+Size, -Init, -Goal))")
 
 
 def test_doctor_reports_every_part(tmp_path):

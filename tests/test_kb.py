@@ -127,3 +127,25 @@ def test_gamma_applies_operators_and_names_the_failing_precondition(blocksworld)
 def test_include_reads_a_file_relative_to_the_including_one(arsonist):
     # The arsonist domain includes the blocks world's tower methods.
     assert "move_blocks/3" in arsonist.describe()["tasks"]
+
+
+def test_a_query_that_raises_is_a_one_line_error_with_prologs_message(arsonist):
+    for query, said in (("X is 1/0", "zero_divisor"), ("on(X,", "Syntax error"),
+                        ("nosuch(X)", "Unknown procedure")):
+        with pytest.raises(KbError) as e:
+            arsonist.ask(frozenset(), query)
+        text = str(e.value)
+        assert text.startswith(f"arsonist: the query {query} failed: ") and said in text, text
+        assert "\n" not in text and "error(" not in text          # no raw Prolog error term
+
+
+def test_a_generator_that_fails_or_raises_is_a_one_line_error(domain_copy):
+    folder = domain_copy("blocksworld")
+    (folder / "generate.pl").write_text("generate(N, [], []) :- N > 2, X is N / 0, X > 0.\n")
+    domain = Domain.load(folder)
+    with pytest.raises(KbError) as e:
+        domain.generate(2)
+    assert str(e.value) == "domain blocksworld: Goal generate(2,Init,Goal) failed"
+    with pytest.raises(KbError) as e:
+        domain.generate(3)
+    assert str(e.value) == "domain blocksworld: //2: Arithmetic: evaluation error: `zero_divisor'"

@@ -154,15 +154,16 @@ fails(M, Text) :-
 %
 %   Answers are the first Max solutions of Query (a text, run in Module with
 %   State as its state), each a dict of its named variables' values:
-%   numbers, atoms and lists as such, other terms as text.  A query that
-%   raises answers a dict with key error.
+%   numbers, atoms and lists as such, other terms as text.
+%
+%   @error syntax_error(Message) if Query cannot be read, and whatever
+%   error running Query raises.
 
 kb_ask(M, State, Query, Max, Answers) :-
+    must_be(nonneg, Max),
     kb_set_state(M, State, _),
-    catch(( term_string(G, Query, [variable_names(Vs)]),
-            findall(D, ( limit(Max, M:G), answer_dict(Vs, D) ), Answers) ),
-          E,
-          ( message_text(E, Text), Answers = _{error:Text} )).
+    term_string(G, Query, [variable_names(Vs)]),
+    findall(D, ( limit(Max, M:G), answer_dict(Vs, D) ), Answers).
 
 answer_dict(Vs, D) :-
     findall(K-V, ( member(K=V0, Vs), \+ sub_atom(K, 0, _, _, '_'), plain(V0, V) ), Pairs),

@@ -3,10 +3,11 @@
             kb_generate/4                       % +Module, +Size, +Seed, -Result
           ]).
 :- use_module(library(apply), [foldl/4, maplist/3]).
+:- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [member/2]).
 :- use_module(library(yall), [(>>)/5]).
 :- use_module(midca_pl(source), [collect_findings/2, note/5, note_read_error/2, included_file/4]).
-:- use_module(midca_pl(util), [term_text/2, message_text/2]).
+:- use_module(midca_pl(util), [term_text/2]).
 
 /** <module> Problem files: reading them, and writing the ones a generator draws
 
@@ -107,29 +108,33 @@ problem_part(Key, Terms, Texts) :-
 
 %!  kb_generate(+Module, +Size, +Seed, -Result) is det.
 %
-%   Result is a dict: text, a problem file drawn by the domain's
-%   generate(+Size, -Init, -Goal) with the random generator seeded by Seed;
-%   or error, a text saying why there is none.
+%   Result is a dict whose key text is a problem file drawn by the domain's
+%   generate(+Size, -Init, -Goal), with the random generator seeded by
+%   Seed.
+%
+%   @error existence_error(procedure, generate/3) if the domain has no
+%   generator, determinism_error(generate(Size,Init,Goal), det, fail, goal)
+%   if it fails, and whatever error it raises.
 
-kb_generate(M, Size, Seed, Result) :-
-    (   \+ current_predicate(M:generate/3)
-    ->  Result = _{error:"no generator: define generate(+Size, -Init, -Goal)"}
-    ;   set_random(seed(Seed)),
-        catch(( once(M:generate(Size, Init, Goal)) -> Outcome = ok ; Outcome = failed ),
-              E, Outcome = raised(E)),
-        generated(Outcome, Size, Seed, Init, Goal, Result)
-    ).
-
-generated(ok, Size, Seed, Init, Goal, _{text:Text}) :-
+kb_generate(M, Size, Seed, _{text:Text}) :-
+    must_be(positive_integer, Size),
+    must_be(integer, Seed),
+    (   current_predicate(M:generate/3)
+    ->  true
+    ;   throw(error(existence_error(procedure, generate/3),
+                    context(_, 'define generate(+Size, -Init, -Goal)')))
+    ),
+    set_random(seed(Seed)),
+    (   once(M:generate(Size, Init, Goal))
+    ->  true
+    ;   Call = generate(Size, '$VAR'('Init'), '$VAR'('Goal')),     % printed as written
+        throw(error(determinism_error(Call, det, fail, goal), _))
+    ),
     with_output_to(string(Text),
                    ( format("% A random problem of size ~w, seed ~w (written by midca gen).~n",
                             [Size, Seed]),
                      write_list(init, Init),
                      write_list(goal, Goal) )).
-generated(failed, _, _, _, _, _{error:"the generator failed"}).
-generated(raised(E), _, _, _, _, _{error:Msg}) :-
-    message_text(E, Text),
-    format(string(Msg), "the generator raised an error: ~w", [Text]).
 
 write_list(Name, Atoms) :-
     format("~w([ ", [Name]),
