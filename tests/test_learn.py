@@ -8,6 +8,7 @@ from midca.domain import domains_root
 from conftest import midca
 
 EXAMPLES = domains_root() / "arsonist" / "examples" / "fires.pl"
+FIRE_RULE = "learned_goal(not(onfire(A))) :-\n    onfire(A)."      # as portray_clause/1 lays it out
 
 
 def learn(*files):
@@ -15,7 +16,7 @@ def learn(*files):
 
 
 def test_the_fire_rule_is_learned_from_four_examples():
-    assert learn(EXAMPLES) == ["learned_goal(not(onfire(A))) :- onfire(A)."]
+    assert learn(EXAMPLES) == [FIRE_RULE]
 
 
 def test_other_objects_become_anonymous(tmp_path):
@@ -25,7 +26,7 @@ def test_other_objects_become_anonymous(tmp_path):
         "example(pos, clear_off(c), [block(c), block(d), on(d, c)]).\n"
         "example(neg, clear_off(e), [block(e)]).\n"                        # nothing on it
         "example(neg, clear_off(g), [block(g), block(h), on(g, h)]).\n")  # it is on something
-    assert learn(examples) == ["learned_goal(clear_off(A)) :- on(_,A)."]
+    assert learn(examples) == ["learned_goal(clear_off(A)) :-\n    on(_, A)."]
 
 
 def test_no_rule_when_nothing_separates_the_examples(tmp_path):
@@ -39,9 +40,9 @@ def test_midca_learn_writes_the_rules_the_agent_uses(domain_copy, tmp_path):
     (folder / "learned.pl").unlink()
     r = midca("learn", str(folder), cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    assert r.stdout.strip() == "learned_goal(not(onfire(A))) :- onfire(A)."
+    assert r.stdout.strip() == FIRE_RULE
     text = (folder / "learned.pl").read_text()
-    assert text.startswith("% Written by `midca learn`") and "learned_goal(not(onfire(A))) :- onfire(A)." in text
+    assert text.startswith("% Written by `midca learn`") and FIRE_RULE in text
 
 
 def test_midca_learn_never_overwrites_a_hand_written_file(domain_copy, tmp_path):

@@ -4,6 +4,7 @@
 :- use_module(library(apply), [include/3, maplist/3]).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [max_member/2, member/2, nth1/3, reverse/2]).
+:- use_module(library(listing), [portray_clause/1]).
 :- use_module(library(yall), [(>>)/3, (>>)/4]).
 :- use_module(midca_pl(util), [list_goal/2]).
 
@@ -21,7 +22,8 @@ example is not kept.
 
 %!  learn_goal_rules(+Files, -Rules) is det.
 %
-%   Rules are the learned clauses, as texts, one per goal shape in Files.
+%   Rules are the learned clauses, as texts laid out by portray_clause/1
+%   (without its final newline), one per goal shape in Files.
 
 learn_goal_rules(Files, Rules) :-
     must_be(list, Files),
@@ -55,13 +57,8 @@ learn_shape(Shape, Examples, Text) :-
     reverse(Body, Literals0),
     maplist(instantiate(Vars), Literals0, Literals),
     list_goal(Literals, BodyGoal),
-    with_output_to(string(Text),
-                   ( numbervars(learned_goal(Head)-BodyGoal, 0, _, [singletons(true)]),
-                     print_clause(learned_goal(Head), BodyGoal) )).
-
-print_clause(Head, true) :- !, format("~q.", [Head]).
-print_clause(Head, Body) :- format("~W :- ~W.", [Head, [quoted(true), numbervars(true)],
-                                                 Body, [quoted(true), numbervars(true)]]).
+    with_output_to(string(Clause), portray_clause((learned_goal(Head) :- BodyGoal))),
+    split_string(Clause, "", "\n", [Text]).
 
 %   generalise(+Goal, -Head, -Vars): Head is Goal with its constants as
 %   variables, Vars those variables in order.

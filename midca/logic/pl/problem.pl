@@ -2,10 +2,10 @@
           [ kb_read_problem/2,                  % +File, -Problem
             kb_generate/4                       % +Module, +Size, +Seed, -Result
           ]).
-:- use_module(library(apply), [foldl/4, maplist/3]).
+:- use_module(library(apply), [maplist/3]).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [member/2]).
-:- use_module(library(yall), [(>>)/5]).
+:- use_module(library(pprint), [print_term/2]).
 :- use_module(midca_pl(source), [collect_findings/2, note/5, note_read_error/2, included_file/4]).
 :- use_module(midca_pl(util), [term_text/2]).
 
@@ -133,10 +133,14 @@ kb_generate(M, Size, Seed, _{text:Text}) :-
     with_output_to(string(Text),
                    ( format("% A random problem of size ~w, seed ~w (written by midca gen).~n",
                             [Size, Seed]),
-                     write_list(init, Init),
-                     write_list(goal, Goal) )).
+                     write_fact(init(Init)),
+                     write_fact(goal(Goal)) )).
 
-write_list(Name, Atoms) :-
-    format("~w([ ", [Name]),
-    foldl([A, Sep0, ',\n       ']>>(write(Sep0), term_text(A, T), write(T)), Atoms, '', _),
-    format("~n     ]).~n", []).
+%   write_fact(+Fact): Fact and a full stop on current output, a long list
+%   one element a line.  print_term/2, not portray_clause/1: SWI-Prolog
+%   9.2's portray_clause/1 never wraps a fact, so a problem of 10,000 blocks
+%   would be one line.
+
+write_fact(Fact) :-
+    current_output(Out),
+    print_term(Fact, [output(Out), right_margin(78), fullstop(true), nl(true)]).
