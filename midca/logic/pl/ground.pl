@@ -1,92 +1,151 @@
 :- module(midca_ground,
-          [ ground_actions/2                    % +Module, -Result
+          [ ground_actions/2,                   % +Module, -Result
+            ground_events/2,                    % +Module, -Result
+            changing_predicates/2               % +Module, -PIs
           ]).
 :- use_module(library(apply), [maplist/3]).
 :- use_module(library(lists), [member/2]).
-:- use_module(midca_pl(compile), [domain_action/6]).
+:- use_module(midca_pl(compile), [domain_action/6, owner/3]).
 :- use_module(midca_pl(state), [fluent/2]).
 :- use_module(midca_pl(util), [term_text/2, goal_call/3, message_text/2]).
 
-/** <module> Ground a domain's operators for the ASP planner
+/** <module> Ground a domain's operators and events, for ASP
 
-The ASP planner reads the same operators as the HTN planner.  Rather than
-translate Prolog preconditions into ASP, this module grounds them here, in
-Prolog, by delete-relaxed reachability from the module's current state:
-every action whose positive preconditions can become true is found, with
-its fluent preconditions, negated preconditions and effects as plain atoms.
-Static predicates (those no operator changes), comparisons and axioms over
-static facts are evaluated while grounding and leave no trace in ASP.
+The ASP planner and the explainer read the same operators and events as
+the HTN planner and the simulated world.  Rather than translate Prolog
+preconditions into ASP, this module grounds them here, in Prolog, by
+delete-relaxed reachability from the module's current state: every
+instance whose positive preconditions can become true is found, with its
+fluent preconditions, negated preconditions and effects as plain atoms.
+Static predicates (declared ones that nothing changes), comparisons and
+axioms over static facts are evaluated while grounding and leave no trace
+in ASP.
+
+ground_actions/2 grounds the operators, as a planner sees the world: what
+only events change is static for it.  ground_events/2 grounds the events,
+reached through operators and events together, so that an event that only
+some action enables is found too.
 
 An axiom whose truth depends on changing facts cannot be evaluated in
-advance; such an operator is reported, not silently mistranslated.
+advance; such an operator or event is reported, not silently
+mistranslated.
+
+```
+?- ground_events(M, events(Es)), member(E, Es), E.name == "catchfire(a)".
+E = _{name:"catchfire(a)", pre:[], pre_not:["onfire(a)"], del:[], add:["onfire(a)"]}.
+```
 */
 
 %!  ground_actions(+Module, -Result) is det.
 %
-%   Result is actions(Actions) where each action is a dict with keys name,
-%   pre, pre_not, del, add (texts), or error(Message).  The state of Module
-%   afterwards is the relaxed closure of the state before.
+%   Result is actions(Actions), each action a dict with keys name, pre,
+%   pre_not, del, add (texts), for every operator instance reachable from
+%   Module's state through the operators; or error(Message).  The state of
+%   Module afterwards is the relaxed closure of the state before.
 
 ground_actions(M, Result) :-
-    changing(M, Changing),
-    catch(( closure(M, Changing, Actions0),
-            maplist(action_dict, Actions0, Actions),
-            Result = actions(Actions) ),
+    grounded(actions, M, Result).
+
+%!  ground_events(+Module, -Result) is det.
+%
+%   Result is events(Events), each event a dict with keys name, pre,
+%   pre_not, del, add (texts, as for ground_actions/2), for every event/4
+%   instance reachable from Module's state through operators and events
+%   together; or error(Message).  The state of Module afterwards is the
+%   relaxed closure of the state before.
+
+ground_events(M, Result) :-
+    grounded(events, M, Result).
+
+%!  changing_predicates(+Module, -PIs) is det.
+%
+%   PIs are the Name/Arity, sorted, of every declared predicate of Module
+%   that some operator or event adds or deletes.
+
+changing_predicates(M, PIs) :-
+    changing(M, [operator, event], PIs).
+
+%   grounding(?What, -Kinds, -Wanted, -Subject, -Why): grounding What
+%   reaches through Kinds and answers the instances of Wanted; Subject and
+%   Why go into its messages.
+
+grounding(actions, [operator], operator, "the operators", "which the ASP planner cannot ground").
+grounding(events, [operator, event], event, "the events", "which cannot be grounded in advance").
+
+grounded(What, M, Result) :-
+    grounding(What, Kinds, Wanted, Subject, Why),
+    changing(M, Kinds, Changing),
+    catch(( closure(M, g(Kinds, Changing, Why), Found),
+            findall(D, ( member(a(Wanted, H, Pos, Neg, Del, Add), Found),
+                         instance_dict(H, Pos, Neg, Del, Add, D) ), Dicts),
+            Result =.. [What, Dicts] ),
           Error,
-          ground_error(Error, Result)).
+          ground_error(Error, Subject, Result)).
 
-ground_error(midca_ground_error(Msg), error(Msg)) :- !.
-ground_error(Error, error(Msg)) :-
+ground_error(midca_ground_error(Msg), _, error(Msg)) :- !.
+ground_error(Error, Subject, error(Msg)) :-
     message_text(Error, Text),
-    format(string(Msg), "grounding the operators raised an error: ~w", [Text]).
+    format(string(Msg), "grounding ~w raised an error: ~w", [Subject, Text]).
 
-%   changing(+M, -PIs): predicates that some operator adds or deletes.
+%   changing(+M, +Kinds, -PIs): the declared predicates that some action of
+%   Kinds adds or deletes.
 
-changing(M, PIs) :-
-    findall(N/A, ( domain_action(M, operator, _, _, Del, Add),
+changing(M, Kinds, PIs) :-
+    findall(N/A, ( member(Kind, Kinds),
+                   domain_action(M, Kind, _, _, Del, Add),
                    ( member(E, Del) ; member(E, Add) ),
-                   callable(E), functor(E, N, A) ),
+                   callable(E), functor(E, N, A),
+                   fluent(M, N/A) ),
             PIs0),
     sort(PIs0, PIs).
 
-closure(M, Changing, Actions) :-
-    findall(a(H, Pos, Neg, Del, Add),
-            ( domain_action(M, operator, H, Pre, Del, Add),
-              relaxed(Pre, M, Changing, H, Pos, Neg),
-              ( ground(H-Del-Add) -> true
-              ; throw(midca_ground_error("operator effects not ground after its preconditions"))
+%   closure(+M, +Job, -Found): every instance a(Kind, Head, Pos, Neg,
+%   Del, Add) of the kinds of Job, g(Kinds, Changing, Why), whose
+%   relaxed preconditions hold once the add effects of all are in the state.
+
+closure(M, Job, Found) :-
+    Job = g(Kinds, _, _),
+    findall(a(Kind, H, Pos, Neg, Del, Add),
+            ( member(Kind, Kinds),
+              domain_action(M, Kind, H, Pre, Del, Add),
+              relaxed(Pre, M, Job, Kind-H, Pos, Neg),
+              (   ground(H-Del-Add)
+              ->  true
+              ;   grounding_error(Kind-H, "its effects are not ground after its preconditions", [])
               ) ),
             Found0),
-    sort(Found0, Found),
-    findall(F, ( member(a(_, _, _, _, Add), Found), member(F, Add), \+ M:F ), New0),
+    sort(Found0, Found1),
+    findall(F, ( member(a(_, _, _, _, _, Add), Found1), member(F, Add), \+ M:F ), New0),
     sort(New0, New),
     (   New == []
-    ->  Actions = Found
+    ->  Found = Found1
     ;   forall(member(F, New), assertz(M:F)),
-        closure(M, Changing, Actions)
+        closure(M, Job, Found)
     ).
 
-%   relaxed(+Pre, +M, +Changing, +Head, -Pos, -Neg): Pre holds in the
+%   relaxed(+Pre, +M, +Job, +Owner, -Pos, -Neg): Pre holds in the
 %   relaxed state, with Pos and Neg the changing atoms it needs true/false.
 
 relaxed([], _, _, _, [], []).
-relaxed([L|Ls], M, Ch, H, Pos, Neg) :-
+relaxed([L|Ls], M, Job, Owner, Pos, Neg) :-
+    Job = g(_, Ch, Why),
     (   negated(L, A)
     ->  (   changing_atom(A, Ch)
-        ->  (   ground(A) -> Neg = [A|Neg1], Pos = Pos1
-            ;   unground_error(H, L)
+        ->  (   ground(A)
+            ->  Neg = [A|Neg1], Pos = Pos1
+            ;   goal_text(L, LT),
+                grounding_error(Owner, "negated precondition ~w has unbound variables", [LT])
             )
         ;   \+ M:A, Pos = Pos1, Neg = Neg1
         )
     ;   changing_atom(L, Ch)
     ->  M:L, Pos = [L|Pos1], Neg = Neg1
     ;   depends_on(M, L, Ch)
-    ->  term_text(H, HT), term_text(L, LT),
-        format(string(Msg), "operator ~w: precondition ~w is an axiom over changing facts, which the ASP planner cannot ground", [HT, LT]),
-        throw(midca_ground_error(Msg))
+    ->  goal_text(L, LT),
+        grounding_error(Owner, "precondition ~w is an axiom over changing facts, ~w", [LT, Why])
     ;   M:L, Pos = Pos1, Neg = Neg1
     ),
-    relaxed(Ls, M, Ch, H, Pos1, Neg1).
+    relaxed(Ls, M, Job, Owner, Pos1, Neg1).
 
 negated(not(A), A).
 negated(\+ A, A).
@@ -94,10 +153,22 @@ negated(\+ A, A).
 changing_atom(A, Ch) :-
     callable(A), functor(A, N, Ar), memberchk(N/Ar, Ch).
 
-unground_error(H, L) :-
-    term_text(H, HT), term_text(L, LT),
-    format(string(Msg), "operator ~w: negated precondition ~w has unbound variables", [HT, LT]),
+%   grounding_error(+Kind-Head, +Format, +Args): stop grounding with a
+%   message about the operator or event Head.
+
+grounding_error(Kind-H, Format, Args) :-
+    owner(Kind, H, Owner),
+    format(string(What), Format, Args),
+    format(string(Msg), "~w: ~w", [Owner, What]),
     throw(midca_ground_error(Msg)).
+
+%   goal_text(+Goal, -Text): Goal as text, its variables named A, B, ...
+
+goal_text(G, Text) :-
+    copy_term(G, G1),
+    numbervars(G1, 0, _),
+    with_output_to(string(Text),
+                   write_term(G1, [quoted(true), numbervars(true), spacing(standard)])).
 
 %   depends_on(+M, +Goal, +Changing): Goal calls, directly or through the
 %   clauses of axioms, a changing predicate.
@@ -120,8 +191,7 @@ depends_on(M, G, Ch, Seen) :-
     ),
     !.
 
-action_dict(a(H, Pos, Neg, Del, Add),
-            _{name:HT, pre:PT, pre_not:NT, del:DT, add:AT}) :-
+instance_dict(H, Pos, Neg, Del, Add, _{name:HT, pre:PT, pre_not:NT, del:DT, add:AT}) :-
     term_text(H, HT),
     maplist(term_text, Pos, PT),
     maplist(term_text, Neg, NT),

@@ -25,7 +25,9 @@
             [ kb_describe/2                     % +Module, -Summary
             ]).
 :- reexport(midca_pl(ground),                   % Grounding for ASP
-            [ ground_actions/2                  % +Module, -Result
+            [ ground_actions/2,                 % +Module, -Result
+              ground_events/2,                  % +Module, -Result
+              changing_predicates/2             % +Module, -PIs
             ]).
 :- reexport(midca_pl(util),                     % Atoms as text
             [ term_text/2                       % ?Term, ?Text
@@ -42,7 +44,7 @@ Each predicate is defined, and documented, in the module named above it:
   - state.pl: the declared predicates, the state and the goal;
   - gamma.pl: γ over the compiled operators, and queries over a state;
   - compile.pl: operators, events and methods compiled for the planners;
-  - ground.pl: operators grounded for the ASP planner;
+  - ground.pl: operators and events grounded for ASP;
   - util.pl: atoms as text, the goal walker, errors as text, worker threads.
 
 source.pl (the source store and the findings) and lint.pl serve the
