@@ -8,7 +8,8 @@
             domain_action/6,                    % +Module, ?Kind, ?Head, ?Pre, ?Del, ?Add
             owner/3,                            % +Kind, +Head, -Owner
                                                 % What a domain defines
-            kb_describe/2                       % +Module, -Summary
+            kb_describe/2,                      % +Module, -Summary
+            kb_events/2                         % +Module, -Events
           ]).
 :- use_module(library(apply), [foldl/4]).
 :- use_module(library(lists), [append/3, member/2, reverse/2, selectchk/3]).
@@ -222,6 +223,29 @@ kb_describe(M, _{predicates:Ps, types:Ty, operators:Os, tasks:Ts}) :-
     pi_texts(Os0, Os),
     findall(N/A, ( clause(M:'$method'(T, _, _), _), functor(T, N, A) ), Ts0),
     pi_texts(Ts0, Ts).
+
+%!  kb_events(+Module, -Events) is det.
+%
+%   Events describes each event/4 of Module as written, for the pattern
+%   linter: a dict with name (name/arity), adds and dels (the name/arity of
+%   its effects), file and line.
+
+kb_events(M, Events) :-
+    findall(_{name:N, adds:As, dels:Ds, file:File, line:Line},
+            ( source(M, C, File, Line, _),
+              action_clause(C, event, H, _, Del, Add), callable(H),
+              pi_text(H, N), effect_texts(Add, As), effect_texts(Del, Ds) ),
+            Events).
+
+effect_texts(Effects, Texts) :-
+    (   is_list(Effects)
+    ->  findall(T, ( member(E, Effects), callable(E), pi_text(E, T) ), Texts0), sort(Texts0, Texts)
+    ;   Texts = []
+    ).
+
+pi_text(T, Text) :-
+    functor(T, N, A),
+    format(string(Text), "~w/~w", [N, A]).
 
 pi_texts(PIs, Texts) :-
     findall(S, ( member(N/A, PIs), format(string(S), "~w/~w", [N, A]) ), Texts0),

@@ -12,7 +12,8 @@
               kb_check_atoms/3,                 % +Module, +Literals, -Errors
               kb_state/2,                       % +Module, -Atoms
               kb_set_goal/3,                    % +Module, +Goal, -Errors
-              kb_towers/3                       % +Module, +State, -Towers
+              kb_stacks/3,                      % +Module, +State, -Stacks
+              kb_picture/4                      % +Module, +State, -Lines, -Rest
             ]).
 :- reexport(midca_pl(gamma),                    % γ, and questions about a state
             [ kb_apply/4,                       % +Module, +State, +Actions, -Result
@@ -22,12 +23,20 @@
               kb_ask/5                          % +Module, +State, +Query, +Max, -Answers
             ]).
 :- reexport(midca_pl(compile),                  % What a domain defines
-            [ kb_describe/2                     % +Module, -Summary
+            [ kb_describe/2,                    % +Module, -Summary
+              kb_events/2                       % +Module, -Events
             ]).
 :- reexport(midca_pl(ground),                   % Grounding for ASP
             [ ground_actions/2,                 % +Module, -Result
               ground_events/2,                  % +Module, -Result
               changing_predicates/2             % +Module, -PIs
+            ]).
+:- reexport(midca_pl(agent),                    % The agent's vocabulary, with defaults
+            [ agent_schedule/3, agent_exogenous/4, agent_learned/3, agent_priority/4,
+              agent_weaker/4, agent_strategies/3, agent_value/4, agent_achieved_effects/5,
+              agent_tallies/2, agent_counted/5, agent_init_parameters/1, agent_parameters/2,
+              agent_set_parameter/3, agent_chances/4, agent_read_experiment/2,
+              robot_unseen/3, robot_perceived/4, robot_skills_of/4, robot_pieces/3
             ]).
 :- reexport(midca_pl(util),                     % Atoms as text
             [ term_text/2                       % ?Term, ?Text
@@ -45,6 +54,8 @@ Each predicate is defined, and documented, in the module named above it:
   - gamma.pl: γ over the compiled operators, and queries over a state;
   - compile.pl: operators, events and methods compiled for the planners;
   - ground.pl: operators and events grounded for ASP;
+  - agent.pl: what the dual cycle asks of a domain (goals, evaluation,
+    parameters, the world, experiments, a robot), with defaults;
   - util.pl: atoms as text, the goal walker, errors as text, worker threads.
 
 source.pl (the source store and the findings) and lint.pl serve the

@@ -12,7 +12,7 @@
 /** <module> Problem files: reading them, and writing the ones a generator draws
 
 A problem file holds facts, not a program: init(Atoms), goal(Literals),
-tasks(Tasks) and, in a history file, discrepancy(Expected, Observed).  It
+tasks(Tasks) and, in a history file, discrepancy(Cycle, Expected, Observed).  It
 is read term by term without loading anything, so a problem never adds
 clauses to a domain; what is wrong in it is a finding, as for a domain's
 files (see source.pl).
@@ -30,9 +30,10 @@ goal([on(a, b)]).
 %!  kb_read_problem(+File, -Problem) is det.
 %
 %   Read a problem file: a dict with keys init, goal and tasks (lists of
-%   texts; a missing one is []), history (the discrepancy(Expected,
-%   Observed) facts in file order, as dicts with keys expected and
-%   observed), has_init and findings (as for kb_load/4).
+%   texts; a missing one is []), history (the discrepancy(Cycle, Expected,
+%   Observed) facts in file order, as dicts with keys cycle, expected and
+%   observed; discrepancy(Expected, Observed) has no cycle: none), has_init
+%   and findings (as for kb_load/4).
 
 kb_read_problem(File, _{init:Init, goal:Goal, tasks:Tasks, history:History,
                          has_init:HasInit, findings:Findings}) :-
@@ -40,7 +41,7 @@ kb_read_problem(File, _{init:Init, goal:Goal, tasks:Tasks, history:History,
     problem_part(init, Terms, Init),
     problem_part(goal, Terms, Goal),
     problem_part(tasks, Terms, Tasks),
-    findall(_{expected:E, observed:O}, member(discrepancy-[E, O], Terms), History),
+    findall(_{cycle:C, expected:E, observed:O}, member(discrepancy-[C, E, O], Terms), History),
     ( memberchk(init-_, Terms) -> HasInit = true ; HasInit = false ).
 
 read_problem_file(File, Terms) :-
@@ -84,20 +85,24 @@ problem_fact(T, File, Line, Key, Texts) :-
         ->  maplist(term_text, List, Texts)
         ;   note(error, File, Line, "~w/1 must hold a list of ground atoms", [Key]), fail
         )
-    ;   T = discrepancy(Expected, Observed)
-    ->  (   is_list(Expected), is_list(Observed), ground(Expected-Observed)
+    ;   discrepancy_fact(T, Cycle, Expected, Observed)
+    ->  (   is_list(Expected), is_list(Observed), ground(Expected-Observed),
+            ( Cycle == none ; integer(Cycle) )
         ->  Key = discrepancy,
             maplist(term_text, Expected, E), maplist(term_text, Observed, O),
-            Texts = [E, O]
-        ;   note(error, File, Line, "discrepancy/2 holds two lists of ground literals: expected, observed", []),
+            Texts = [Cycle, E, O]
+        ;   note(error, File, Line, "discrepancy/3 holds a cycle (an integer) and two lists of ground literals: expected, observed", []),
             fail
         )
     ;   T = (:- _)
     ->  fail
     ;   note(warning, File, Line,
-             "ignored: a problem file holds init/1, goal/1, tasks/1 and discrepancy/2", []),
+             "ignored: a problem file holds init/1, goal/1, tasks/1 and discrepancy/3", []),
         fail
     ).
+
+discrepancy_fact(discrepancy(Cycle, Expected, Observed), Cycle, Expected, Observed).
+discrepancy_fact(discrepancy(Expected, Observed), none, Expected, Observed).
 
 problem_part(Key, Terms, Texts) :-
     (   memberchk(Key-Texts, Terms) -> true ; Texts = [] ).

@@ -8,12 +8,13 @@
             kb_check_atoms/3,                   % +Module, +Literals, -Errors
             kb_state/2,                         % +Module, -Atoms
             kb_set_goal/3,                      % +Module, +Goal, -Errors
-            kb_towers/3,                        % +Module, +State, -Towers
+            kb_stacks/3,                        % +Module, +State, -Stacks
+            kb_picture/4,                       % +Module, +State, -Lines, -Rest
                                                 % Changing the state
             change/3,                           % +Module, +Deletes, +Adds
             apply_effects/3                     % +Module, +Deletes, +Adds
           ]).
-:- use_module(library(apply), [maplist/3]).
+:- use_module(library(apply), [maplist/3, exclude/3]).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [member/2]).
 :- use_module(midca_pl(util), [term_text/2, text_term/2, pi_list/2, message_text/2]).
@@ -174,16 +175,40 @@ kb_set_goal(M, Goal, Errors) :-
     checked_list(Goal, M, literal, Literals, Errors),
     forall(member(L, Literals), assertz(M:goal(L))).
 
-%!  kb_towers(+Module, +State, -Towers) is semidet.
+%!  kb_stacks(+Module, +State, -Stacks) is semidet.
 %
-%   Towers (lists of texts, bottom first) that the domain's towers/1 draws
-%   State as; fails when the domain has no towers/1.
+%   Stacks (lists of texts, bottom first) that the domain's stacks/1 draws
+%   State as; fails when the domain has no stacks/1.
 
-kb_towers(M, State, Towers) :-
-    current_predicate(M:towers/1),
+kb_stacks(M, State, Stacks) :-
+    current_predicate(M:stacks/1),
     kb_set_state(M, State, _),
-    M:towers(Towers0),
-    maplist(maplist(term_text), Towers0, Towers).
+    M:stacks(Stacks0),
+    maplist(maplist(term_text), Stacks0, Stacks).
+
+%!  kb_picture(+Module, +State, -Lines, -Rest) is det.
+%
+%   Lines (texts) draw State as the domain's picture/1 does, [] without
+%   one; Rest are the atoms of State that the domain's pictured/1 does not
+%   claim (with neither picture/1 nor stacks/1, all of them).
+
+kb_picture(M, State, Lines, Rest) :-
+    kb_set_state(M, State, _),
+    (   current_predicate(M:picture/1), M:picture(Lines0)
+    ->  maplist(term_text_or_string, Lines0, Lines)
+    ;   Lines = []
+    ),
+    (   current_predicate(M:pictured/1)
+    ->  exclude(pictured(M), State, Rest)
+    ;   Rest = State
+    ).
+
+pictured(M, Text) :-
+    text_term(Text, A),
+    M:pictured(A).
+
+term_text_or_string(L, S) :-
+    (   string(L) -> S = L ; atom(L) -> atom_string(L, S) ; term_text(L, S) ).
 
                  /*******************************
                  *       CHANGING THE STATE     *

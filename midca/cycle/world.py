@@ -1,0 +1,98 @@
+"""The world the agent lives in: the `World` interface, and the built-in world (γ, seeded events).
+
+What happens in the built-in world is the domain's: actions go through its
+operators, events through its event/4 and chance/3 (which events may happen
+this cycle, with what probability), and what the world does when a goal is
+achieved through achieved_effects/3.  Every event that happens is recorded
+with its cycle and its effects, so that a run can be scored against what
+really happened.  The only randomness is the world's own `random.Random`.
+"""
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass
+from typing import Iterable, Protocol
+
+from midca.logic.domain import Domain, Transition
+from midca.logic.vocabulary import Vocabulary
+
+
+@dataclass(frozen=True)
+class Happening:
+    """An event of the world: when, what, and what it changed."""
+    cycle: int
+    event: str
+    deletes: tuple[str, ...]
+    adds: tuple[str, ...]
+
+    def as_dict(self) -> dict:
+        return {"cycle": self.cycle, "event": self.event, "del": list(self.deletes), "add": list(self.adds)}
+
+
+class World(Protocol):
+    """What the cycle asks of a world; the built-in one and the robot's both offer it."""
+    events: list[Happening]
+
+    def happen(self, cycle: int) -> list[Happening]: ...       # this cycle's events (Simulate)
+    def receive(self) -> dict[str, list]: ...                  # messages by topic (Perceive)
+    def observe(self) -> frozenset: ...                        # the state as perceived
+    def operationalise(self, action: str) -> list: ...         # an action's skills (Plan)
+    def act(self, action: str, skills=None) -> Transition: ...   # γ (Act)
+    def goal_achieved(self, goal: Iterable[str]) -> frozenset: ...  # the world's answer (Evaluate)
+    def change(self, add: Iterable[str] = (), remove: Iterable[str] = ()) -> frozenset: ...
+
+
+class SimWorld:
+    """The built-in world: the true state, changed by the agent's actions and seeded events."""
+
+    def __init__(self, domain: Domain, state: Iterable[str], seed: int = 0):
+        self.domain = domain
+        self.vocabulary = Vocabulary(domain)
+        self.state = frozenset(state)
+        self.rng = random.Random(seed)
+        self.events: list[Happening] = []
+
+    def receive(self) -> dict[str, list]:
+        """Messages that arrived since the last call, by topic: none, nothing sends this world any."""
+        return {}
+
+    def observe(self) -> frozenset:
+        return self.state
+
+    def operationalise(self, action: str) -> list:
+        """The skills that carry an action out: none here, the operators do it."""
+        return []
+
+    def act(self, action: str, skills=None) -> Transition:
+        """Do the action; the state it should lead to (γ), which here is the state it does."""
+        t = self.domain.apply(self.state, [action])
+        if t.ok:
+            self.state = t.state
+        return t
+
+    def happen(self, cycle: int) -> list[Happening]:
+        """Draw this cycle's events: for each chance(Cycle, P, Events), one of Events with P."""
+        happened = []
+        for probability, events in self.vocabulary.chances(self.state, cycle):
+            if events and self.rng.random() < probability:
+                event = self.rng.choice(events)
+                t = self.domain.apply_event(self.state, event)
+                if t.ok:
+                    h = Happening(cycle, event, tuple(sorted(self.state - t.state)),
+                                  tuple(sorted(t.state - self.state)))
+                    self.state = t.state
+                    happened.append(h)
+        self.events += happened
+        return happened
+
+    def change(self, add: Iterable[str] = (), remove: Iterable[str] = ()) -> frozenset:
+        """A change from outside the agent (a person at the console)."""
+        self.state = (self.state - set(remove)) | set(add)
+        return self.state
+
+    def goal_achieved(self, goal: Iterable[str]) -> frozenset:
+        """What the world does when the agent achieves a goal (the domain's achieved_effects/3)."""
+        deletes, adds = self.vocabulary.achieved_effects(self.state, tuple(goal))
+        if deletes or adds:
+            self.state = (self.state - set(deletes)) | set(adds)
+        return self.state

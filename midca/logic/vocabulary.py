@@ -1,0 +1,118 @@
+"""The agent's vocabulary of a domain: goals, evaluation, parameters (midca/logic/pl/agent.pl).
+
+One method per question the cycle asks a domain, each answered by the
+domain's optional clauses or their documented defaults (kb/README.md,
+"Running your own domain as an agent").  Values cross into Prolog as bound
+arguments; goals are tuples of literal texts.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable
+
+from midca.logic import prolog
+from midca.logic.domain import joined
+
+Goal = tuple  # of literal texts
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A run parameter a domain declares with parameter(Name, Type, Default, Doc)."""
+    name: str
+    type: str            # a type of SWI-Prolog's library(error), e.g. between(0.0,1.0)
+    default: object
+    doc: str
+    value: object        # what it is now
+
+
+class Vocabulary:
+    """What the cycle asks of one loaded domain."""
+
+    def __init__(self, domain):
+        self.domain = domain
+        self.module = domain.module
+
+    def _once(self, query: str, **inputs) -> dict:
+        return prolog.once(query, M=self.module, **inputs)
+
+    # -- goals -------------------------------------------------------------------------
+    def schedule(self) -> tuple[list[Goal], bool]:
+        """The exogenous goals given in turn (scheduled_goal/2), and whether they repeat."""
+        r = self._once("agent_schedule(M, Gs, R)")
+        return [tuple(g) for g in r["Gs"]], r["R"] == "true"
+
+    def exogenous(self, state: Iterable[str], cycle: int) -> list[Goal]:
+        """The goals exogenous_goal/2 gives in this state at this cycle."""
+        return [tuple(g) for g in self._once("agent_exogenous(M, S, C, Gs)", S=joined(state), C=cycle)["Gs"]]
+
+    def learned(self, state: Iterable[str]) -> list[Goal]:
+        """The goals the learned rules (learned_goal/1) give in this state."""
+        return [tuple(g) for g in self._once("agent_learned(M, S, Gs)", S=joined(state))["Gs"]]
+
+    def priority(self, state: Iterable[str], goal: Goal) -> int:
+        return self._once("agent_priority(M, S, G, P)", S=joined(state), G=list(goal))["P"]
+
+    def weaker(self, state: Iterable[str], goal: Goal) -> Goal | None:
+        """The weaker goal weaker_goal/2 offers for a goal out of reach, if any."""
+        r = prolog.janus().query_once("agent_weaker(M, S, G, W)",
+                                      {"M": self.module, "S": joined(state), "G": list(goal)})
+        return tuple(r["W"]) if r["truth"] is True else None
+
+    def strategies(self) -> tuple[dict[str, tuple[str, ...]], str]:
+        """Each strategy's goal sources, and the domain's default strategy."""
+        r = self._once("agent_strategies(M, Ss, D)")
+        return {name: tuple(sources) for name, sources in r["Ss"]}, r["D"]
+
+    # -- evaluation -----------------------------------------------------------------------
+    def value(self, state: Iterable[str], goal: Goal):
+        """What achieving `goal` is worth in `state`, the state it was achieved in."""
+        return self._once("agent_value(M, S, G, V)", S=joined(state), G=list(goal))["V"]
+
+    def achieved_effects(self, state: Iterable[str], goal: Goal) -> tuple[list[str], list[str]]:
+        """(deletes, adds): what the world does when the agent achieves `goal`."""
+        r = self._once("agent_achieved_effects(M, S, G, D, A)", S=joined(state), G=list(goal))
+        return list(r["D"]), list(r["A"])
+
+    def tallies(self) -> list[str]:
+        """The counters a run reports besides the score, in declaration order."""
+        return list(self._once("agent_tallies(M, Ns)")["Ns"])
+
+    def counted(self, state: Iterable[str], kind: str, subject) -> list[str]:
+        """The tallies that count a goal just achieved (kind `achieved`, a goal) or an event of
+        the world (kind `event`, its text)."""
+        return list(self._once("agent_counted(M, S, K, X, Ns)", S=joined(state), K=kind,
+                               X=list(subject) if kind == "achieved" else subject)["Ns"])
+
+    # -- parameters -----------------------------------------------------------------------
+    def parameters(self) -> list[Parameter]:
+        return [Parameter(p["name"], p["type"], p["default"], p["doc"], p["value"])
+                for p in self._once("agent_parameters(M, Ps)")["Ps"]]
+
+    def set_parameter(self, name: str, value) -> None:
+        """Set a parameter; KbError (from Prolog's error) names what is wrong with the value."""
+        self._once("agent_set_parameter(M, N, V)", N=name, V=value)
+
+    # -- the world ------------------------------------------------------------------------
+    def chances(self, state: Iterable[str], cycle: int) -> list[tuple[float, list[str]]]:
+        """(probability, events): this cycle one of the events happens with that probability."""
+        r = self._once("agent_chances(M, S, C, Cs)", S=joined(state), C=cycle)
+        return [(pair[0], list(pair[1])) for pair in r["Cs"]]
+
+    # -- on a robot -------------------------------------------------------------------------
+    def unseen(self, state: Iterable[str]) -> frozenset:
+        """The atoms of a state that the robot's view cannot tell (not perceivable/1)."""
+        return frozenset(self._once("robot_unseen(M, S, K)", S=list(state))["K"])
+
+    def perceived(self, poses: dict[str, list[float]], held: Iterable[str]) -> frozenset:
+        """The atoms the domain's perceived/3 makes of a view: poses by name, names held."""
+        view = [[name, *xyz] for name, xyz in sorted(poses.items())]
+        return frozenset(self._once("robot_perceived(M, P, H, A)", P=view, H=list(held))["A"])
+
+    def skills(self, state: Iterable[str], action: str) -> list:
+        """The robot skills ([name, args]) that carry an action out ([]: none needed)."""
+        return self._once("robot_skills_of(M, S, A, Sk)", S=joined(state), A=action)["Sk"]
+
+    def pieces(self, state: Iterable[str]) -> list[list]:
+        """[name, shape, width, height, colour] of each piece robot_piece/5 describes."""
+        return self._once("robot_pieces(M, S, P)", S=joined(state))["P"]
