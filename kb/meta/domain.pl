@@ -4,7 +4,9 @@ The state of the meta level is made of trace facts about the object level's
 last phases (which planner is in use, whether Plan returned a plan, whether
 it ran out of time, whether a discrepancy was explained), and the
 hypotheses its explanations may assume about the object level's components.
-Its operators change the object level (the Control phase carries them out).
+Its operators change the object level (the Control phase carries them out,
+one method of midca.cycle.meta.control.ObjectControl per operator).  Its
+parameters are the meta level's limits; `midca run --set NAME=VALUE` sets them.
 */
 
 % --- types and predicates -----------------------------------------------
@@ -23,6 +25,12 @@ predicate(weaker_known).               % the object domain knows a weaker goal f
 predicate(alternative_planner).        % a planner not in use has yet to fail on the current goal
 predicate(no_planner_left).            % ... or every planner has
 
+% --- parameters: the meta level's limits ------------------------------------
+parameter(patience, positive_integer, 25,
+          "cycles the current goal may go without progress (its plan advancing as predicted) before the meta level calls it stalled").
+parameter(history, positive_integer, 10,
+          "episodes of surprise the object level keeps, and explains together").
+
 % --- operators ------------------------------------------------------------
 operator(replace(Old, New),             % put another planner in the Plan phase
          [in_use(Old), planner(New), New \== Old],
@@ -36,6 +44,10 @@ operator(transform_goal,                % replace the current goal by a weaker o
 operator(drop_goal,                     % give up the object level's current goal
          [unattainable],
          [unattainable],
+         []).
+operator(set_aside,                     % record what the patterns cannot explain, and
+         [missing_knowledge],           % explain the rest without it
+         [missing_knowledge],
          []).
 
 % --- methods ----------------------------------------------------------------
@@ -51,6 +63,9 @@ method(achieve(Goal), repair,
 method(achieve(Goal), repair,
        [member(not(unattainable), Goal), unattainable],
        [drop_goal, achieve(Goal)]).
+method(achieve(Goal), repair,
+       [member(not(missing_knowledge), Goal), missing_knowledge],
+       [set_aside, achieve(Goal)]).
 method(achieve(Goal), repair,
        [\+ ( member(G, Goal), \+ G )],
        []).

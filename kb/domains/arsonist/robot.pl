@@ -5,15 +5,24 @@
   - robot_skills(+Action, -Skills): the robot commands that carry an action
     out, each [Name, Args]; an action with none is done without the robot;
   - robot_piece(?Name, -Shape, -Width, -Height, -Colour): how a piece of the
-    state looks on the robot's table.
+    state looks on the robot's table;
+  - perceivable(?Atom): the atoms a view of the robot decides; the others
+    (fires, the arsonist) are kept as the agent believed them.
 */
+
+perceivable(on(_, _)).
+perceivable(ontable(_)).
+perceivable(clear(_)).
+perceivable(holding(_)).
+perceivable(handempty).
 
 %!  robot_piece(?Name, -Shape, -Width, -Height, -Colour) is nondet.
 %
-%   Shape is block or pyramid, Width and Height are in metres, Colour is a
-%   colour name (as matplotlib knows them).  3.5 cm pieces fit both grippers:
+%   Shape is block, or roof (a post with a point on top); Width and Height
+%   are in metres; Colour is a colour name (as matplotlib knows them).  A
+%   pyramid is a roof on the robot's table.  3.5 cm pieces fit both grippers:
 %   the electric gripper of the full Baxter model opens to 4.6 cm.
-robot_piece(X, pyramid, 0.035, 0.045, Colour) :-
+robot_piece(X, roof, 0.035, 0.045, Colour) :-
     pyramid(X),
     piece_colour(X, Colour).
 robot_piece(X, block, 0.035, 0.035, Colour) :-

@@ -36,10 +36,16 @@ operator(unstack(X, Y),
 
 % --- display -------------------------------------------------------------
 
-%!  towers(-Towers) is det.
-%   The state as towers, each a list of pieces bottom first; midca draws it.
-towers(Towers) :-
-    findall(Tower, ( ontable(B), tower_from(B, Tower) ), Towers).
+%!  stacks(-Stacks) is det.
+%   The state as stacks of blocks, each a list bottom first; midca draws it.
+stacks(Stacks) :-
+    findall(Stack, ( ontable(B), stack_from(B, Stack) ), Stacks).
 
-tower_from(B, [B|Up]) :-
-    (   on(X, B) -> tower_from(X, Up) ; Up = [] ).
+stack_from(B, [B|Up]) :-
+    (   on(X, B) -> stack_from(X, Up) ; Up = [] ).
+
+%!  pictured(+Atom) is semidet.
+%   The atoms the drawing of the stacks shows.
+pictured(on(_, _)).
+pictured(ontable(_)).
+pictured(clear(_)).

@@ -7,5 +7,5 @@ behaviour, and replace the planner by the ASP planner, after which the
 agent goes on building towers.
 */
 :- include(kb('domains/arsonist/domain.pl')).
-:- include(kb('domains/arsonist/experiment.pl')).
+:- include(kb('domains/arsonist/agent.pl')).
 :- include(kb('domains/arsonist/robot.pl')).           % for --robot sim|ros
