@@ -1,66 +1,117 @@
-% Abduction over explanation patterns: choose hypotheses that, with the
-% patterns' causal rules and the known state, entail every observation and
-% contradict none.  Grounded once per set of objects; the state and the
-% observations are switched through externals on each call.
+% Abduction over a history of observations, in the manner of DiscoverHistory
+% (Molineaux and Aha): an explanation is a set of hidden causes and of events
+% that happened at given episodes, consistent with every observation at its
+% time and accounting for as many of them as can be accounted for.
 %
-% Input, from a domain's patterns (see kb/README.md, "Explanation patterns"):
-%   abducible(H,C)   H may be assumed, at cost C (abducible(H): at cost 1)
-%   cause(R,E)       rule instance R, when it fires, makes literal E true
-%   if(R,A)          R fires only when literal A holds (one fact per antecedent)
-%   requires(H,L)    H may be assumed only while literal L holds
-%   observable(L)    a literal the patterns test with known/1 but no rule names
-%   counter(G,L,P)   achieving goal G blocks literal L; P is G's priority
+% An episode is one cycle in which the agent saw something other than it
+% expected.  Its events happen after the agent's action and before the
+% observation: their preconditions hold in the state the agent expected, and
+% their effects are what it saw.  Grounded once per domain, set of static
+% facts and number of slots; each question only switches the externals.
+%
 % Input, from the engine:
-%   the type facts of the state (block(a), ...), as plain facts
-%   known(L)         L holds in the known state           (external)
-%   obs(L)           L was observed and must be explained  (external)
+%   the static facts of the state (types, static relations) as plain facts
+%   event(E)      E is a ground instance of the domain's event/4, with
+%   pre(E,F), pre_not(E,F), add(E,F), del(E,F)  its fluent preconditions and effects
+%   slot(T)       T = 0..S-1: the episodes a question may hold, oldest first
+%   used(T)       episode T is part of this question             (external)
+%   before(F,T)   atom F held before episode T's events           (external)
+%   obs(L,T)      literal L was observed at T against expectation  (external)
+% Input, from a domain's patterns (kb/README.md, "Explanation patterns"):
+%   abducible(H,C)  H may be assumed at cost C (abducible(H): at cost 1): an
+%                   event may happen at any episode, C each time; any other
+%                   literal is a hidden cause, assumed once for the history
+%   requires(H,L)   H may be assumed only where literal L holds
+%   cause(R,E), if(R,A)  a causal rule R: where every antecedent A holds, E does
+%   observable(L)   a literal the patterns test but no rule or event names
+%   counter(G,L,P), symptom(N,L)  read by the engine, not used here
 % Literals are atoms, or neg(Atom) for a negated atom.
 % Output:
-%   hyp(H)           the hypotheses of an explanation
-%   fires(R)         the rules that fire
-%   relevant(L)      literals on a derivation of an observation
+%   hap(E,T)          event E happened at episode T
+%   hyp(H)            hidden cause H is assumed
+%   fires(R,T)        causal rule R fires at T
+%   relevant(L,T)     L lies on the derivation of an observation
+%   unexplained(L,T)  an observation nothing accounts for
 
-% --- input: the literals the patterns speak of ---------------------------------
 #program base.
+
+% --- input: the literals the patterns and events speak of -------------------------
 abducible(H,1) :- abducible(H).
-literal(E) :- cause(_,E).
-literal(A) :- if(_,A).
-literal(H) :- abducible(H,_).
-literal(L) :- requires(_,L).
-literal(L) :- observable(L).
-literal(F) :- literal(neg(F)).      % so that a known F can contradict a derived neg(F)
-#external known(L) : literal(L).
-#external obs(L) : literal(L).
+hidden(H) :- abducible(H,_), not event(H).
+mention(F) :- pre(_,F).        mention(F) :- pre_not(_,F).
+mention(F) :- add(_,F).        mention(F) :- del(_,F).
+mention(E) :- cause(_,E).      mention(A) :- if(_,A).
+mention(L) :- requires(_,L).   mention(L) :- observable(L).
+mention(H) :- hidden(H).
+negative(neg(F)) :- mention(neg(F)).
+fluent(F) :- mention(neg(F)).
+fluent(F) :- mention(F), not negative(F).
+literal(F;neg(F)) :- fluent(F).
+% The atoms events read or change are the world's: the agent sees all of them,
+% so one it did not see is false.  Other literals hold only when derived.
+world(F) :- pre(_,F).  world(F) :- pre_not(_,F).  world(F) :- add(_,F).  world(F) :- del(_,F).
+#external used(T) : slot(T).
+#external before(F,T) : fluent(F), slot(T).
+#external obs(L,T) : literal(L), slot(T).
 
-% --- guess: any set of hypotheses ------------------------------------------------
-{ hyp(H) : abducible(H,_) }.
+% --- generate: hidden causes, and events at the episodes in use ------------------
+{ hyp(H) : hidden(H) }.
+{ hap(E,T) : abducible(E,_), event(E) } :- used(T).
 
-% --- define: what holds, which rules fire ----------------------------------------
-% An observed literal holds only when it is derived: observations are what
-% an explanation must account for, not premises it may lean on.
-holds(L) :- hyp(L).
-holds(L) :- known(L), not obs(L).
-fires(R) :- cause(R,_), holds(A) : if(R,A).
-holds(E) :- cause(R,E), fires(R).
-explained(L) :- cause(R,L), fires(R).
+% --- define: what holds at an episode after its events ---------------------------
+added(F,T) :- hap(E,T), add(E,F).
+removed(F,T) :- hap(E,T), del(E,F), not add(E,F).
+% An observed literal holds only where something accounts for it: observations
+% are what an explanation must explain, not premises it may lean on.
+holds(F,T) :- before(F,T), used(T), not removed(F,T), not obs(neg(F),T).
+holds(neg(F),T) :- world(F), used(T), not before(F,T), not added(F,T), not obs(F,T).
+holds(F,T) :- added(F,T).
+holds(neg(F),T) :- removed(F,T).
+holds(H,T) :- hyp(H), used(T).
+fires(R,T) :- cause(R,_), used(T), holds(A,T) : if(R,A).
+holds(E,T) :- cause(R,E), fires(R,T).
 
-relevant(L) :- obs(L).
-relevant(A) :- relevant(E), cause(R,E), fires(R), if(R,A).
+explained(F,T) :- added(F,T).
+explained(neg(F),T) :- removed(F,T).
+explained(E,T) :- cause(R,E), fires(R,T).
+unexplained(L,T) :- obs(L,T), not explained(L,T).
 
-% --- check: every observation explained, no idle hypothesis, no contradiction ----
-:- obs(L), not explained(L).
-:- hyp(H), not relevant(H).
-:- relevant(L), #count { R : cause(R,L), fires(R) } > 1.   % one derivation a literal: no redundancy
-:- hyp(H), requires(H,L), not holds(L).
-:- holds(F), known(neg(F)).
-:- holds(neg(F)), known(F).
-:- holds(F), holds(neg(F)).
+% An assumption must serve an observation that it helps explain.
+relevant(L,T) :- obs(L,T), explained(L,T).
+relevant(A,T) :- relevant(E,T), cause(R,E), fires(R,T), if(R,A).
+useful(E,T) :- hap(E,T), add(E,F), relevant(F,T).
+useful(E,T) :- hap(E,T), del(E,F), relevant(neg(F),T).
+relevant(L,T) :- useful(E,T), requires(E,L).
+needed(H) :- hyp(H), relevant(H,T).
 
-% --- optimise: lowest total cost, then fewest hypotheses -------------------------
-#minimize { C@2,H : hyp(H), abducible(H,C) }.
-#minimize { 1@1,H : hyp(H) }.
+% --- test ---------------------------------------------------------------------------
+% An event happens only where its preconditions held.
+:- hap(E,T), pre(E,F), not before(F,T).
+:- hap(E,T), pre_not(E,F), before(F,T).
+% Its effects are what was seen: no change that nobody saw.
+:- added(F,T), not before(F,T), not obs(F,T).
+:- added(F,T), obs(neg(F),T).
+:- removed(F,T), before(F,T), not obs(neg(F),T).
+:- removed(F,T), obs(F,T).
+% No idle assumption, none where what it requires does not hold.
+:- hap(E,T), not useful(E,T).
+:- hyp(H), not needed(H).
+:- hap(E,T), requires(E,L), not holds(L,T).
+:- hyp(H), requires(H,L), relevant(H,T), not holds(L,T).
+% No contradiction, and one derivation a literal (no redundant cause).
+:- holds(F,T), holds(neg(F),T).
+:- relevant(L,T), #count { rule,R : cause(R,L), fires(R,T) ;
+                           event,E : hap(E,T), add(E,L) ;
+                           event,E : hap(E,T), del(E,F), L = neg(F) } > 1.
 
-% --- display -------------------------------------------------------------------------
+% --- optimise: explain the most, then the lowest cost, then the fewest assumptions -
+#minimize { 1@3,L,T : unexplained(L,T) }.
+#minimize { C@2,hyp,H : hyp(H), abducible(H,C) ; C@2,hap,E,T : hap(E,T), abducible(E,C) }.
+#minimize { 1@1,hyp,H : hyp(H) ; 1@1,hap,E,T : hap(E,T) }.
+
+% --- display ------------------------------------------------------------------------
+#show hap/2.
 #show hyp/1.
-#show fires/1.
-#show relevant/1.
+#show fires/2.
+#show relevant/2.
+#show unexplained/2.

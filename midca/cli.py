@@ -15,7 +15,7 @@ from pathlib import Path
 
 from midca import __version__
 from midca.errors import KbError, shown_path
-from midca.prolog import PrologUnavailable
+from midca.logic.prolog import PrologUnavailable
 
 
 class UsageError(Exception):
@@ -197,7 +197,7 @@ def _robot(args, node_seconds: float):
     log = tempfile.TemporaryFile("w+")
     if args.robot == "sim":
         _check_robot_sim_options(args)
-        from midca.agent import scenario_folder
+        from midca.cycle.agent import scenario_folder
         world = scenario_folder(args.scenario or args.domain)
         command = [sys.executable, "-m", "midca", "robot", "sim", "--domain", str(world),
                    "--seed", str(args.seed), "--max-seconds", str(node_seconds),
@@ -228,7 +228,7 @@ def _robot(args, node_seconds: float):
 
 
 def _agent(args, trace_out=None, robot=None):
-    from midca.agent import Agent
+    from midca.cycle.agent import Agent
     if not 0 <= args.fire_prob <= 1:
         raise UsageError("--fire-prob must be between 0 and 1")
     if args.cycles < 1:
@@ -236,8 +236,8 @@ def _agent(args, trace_out=None, robot=None):
     if robot is None:
         return Agent.for_scenario(args.scenario or args.domain, args.strategy, args.fire_prob,
                                   args.seed, not args.no_meta, trace_out, args.planner)
-    from midca.domain import Domain, Problem
-    from midca.agent import scenario_folder
+    from midca.logic.domain import Domain, Problem
+    from midca.cycle.agent import scenario_folder
     from midca.robot.world import RobotWorld
     folder = scenario_folder(args.scenario or args.domain)
     domain = Domain.load(folder)
@@ -383,7 +383,7 @@ def _robot_model_ready(model: str, gui: bool) -> None:
 
 
 def cmd_robot(args) -> int:
-    from midca.domain import Domain, Problem, resolve_domain
+    from midca.logic.domain import Domain, Problem, resolve_domain
     _check_robot_sim_options(args)
     domain = Domain.load(args.domain)
     start = Problem.load(resolve_domain(args.domain) / "problems" / "start.pl").init
@@ -433,7 +433,7 @@ def cmd_experiment(args) -> int:
 
 
 def cmd_plan(args) -> int:
-    from midca.domain import Domain, Problem
+    from midca.logic.domain import Domain, Problem
     from midca.planners import Limits, Plan, Tasks, plan, validate
     domain = Domain.load(args.domain)
     if not Path(args.problem).is_file():
@@ -484,7 +484,7 @@ def _draw(domain, before, after, most: int = 40) -> None:
 
 
 def cmd_check(args) -> int:
-    from midca.domain import Domain
+    from midca.logic.domain import Domain
     domain = Domain.load(args.domain, strict=False)
     for f in domain.findings:
         print(f)
@@ -496,7 +496,7 @@ def cmd_check(args) -> int:
 
 
 def cmd_explain(args) -> int:
-    from midca.domain import Domain, Problem, resolve_domain
+    from midca.logic.domain import Domain, Problem, resolve_domain
     from midca.explain import explain
     from midca.explain.text import render
     domain = Domain.load(args.domain)
@@ -525,8 +525,8 @@ LEARNED_HEADER = "% Written by `midca learn`"
 
 
 def cmd_learn(args) -> int:
-    from midca import prolog
-    from midca.domain import resolve_domain
+    from midca.logic import prolog
+    from midca.logic.domain import resolve_domain
     folder = resolve_domain(args.domain)
     examples = sorted(str(p) for p in (folder / "examples").glob("*.pl"))
     if not examples:
@@ -546,7 +546,7 @@ def cmd_learn(args) -> int:
 
 
 def cmd_gen(args) -> int:
-    from midca.domain import Domain
+    from midca.logic.domain import Domain
     if args.size < 1:
         raise UsageError("--blocks must be at least 1")
     out = None if args.output == "-" else Path(args.output or f"{args.domain}-{args.size}-s{args.seed}.pl")

@@ -9,11 +9,11 @@ import json
 import sys
 from pathlib import Path
 
-from midca.agent import Agent
+from midca.cycle.agent import Agent
 from midca.repl import dispatch, serve
 from midca.shell import split_atoms
 from midca.show import draw_towers
-from midca.trace import plain
+from midca.cycle.trace import plain
 
 HELP = """\
 commands:
@@ -124,7 +124,7 @@ class Console:
 
 
 def _printable(value):
-    from midca.goals import GoalGraph
+    from midca.cycle.goals import GoalGraph
     from midca.explain import Explanations
     if isinstance(value, GoalGraph):
         return [{"goal": e.goal, "priority": e.priority, "status": e.status} for e in value.entries]

@@ -27,7 +27,7 @@ def _module(name: str, dist: str, fix: str = SETUP) -> tuple[str, str, str]:
 
 
 def _swi() -> list[tuple[str, str, str]]:
-    from midca import prolog
+    from midca.logic import prolog
     try:
         prolog.janus()
         return [("SWI-Prolog", prolog.version(), ""), ("janus-swi", _version("janus-swi"), "")]

@@ -11,7 +11,7 @@ import re
 import sys
 
 from midca import explain as explainer
-from midca.domain import Domain, Problem
+from midca.logic.domain import Domain, Problem
 from midca.errors import KbError
 from midca.explain.text import render
 from midca.repl import dispatch, serve

@@ -18,7 +18,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Iterable
 
-from midca.domain import Domain, Transition
+from midca.logic.domain import Domain, Transition
 from midca.errors import KbError
 
 PLANNERS = ("htn", "asp")
@@ -34,12 +34,17 @@ class Limits:
 
 @dataclass(frozen=True)
 class Plan:
-    """A list of ground actions (texts), with its cost and how it was found."""
+    """A list of ground actions (texts), with its cost and how it was found.  An empty plan
+    (the goal holds already) is a plan all the same: `ok` is True."""
     actions: tuple[str, ...]
     cost: float = 0
     planner: str = ""
     seconds: float = 0.0
     stats: dict = field(default_factory=dict, compare=False)
+    ok = True
+
+    def __bool__(self) -> bool:
+        return True
 
     def __len__(self) -> int:
         return len(self.actions)
@@ -50,13 +55,17 @@ class Plan:
 
 @dataclass(frozen=True)
 class Impasse:
-    """No plan: the reason says why (no applicable method for a task, a limit reached, ...)."""
+    """No plan: the reason says why (no applicable method for a task, a limit reached, ...);
+    `timed_out` says that a limit (time, search nodes) stopped the search, which says nothing
+    of whether a plan exists."""
     reason: str
     planner: str = ""
     seconds: float = 0.0
     stats: dict = field(default_factory=dict, compare=False)
+    timed_out: bool = False
+    ok = False
 
-    def __bool__(self) -> bool:      # an impasse is never a usable plan
+    def __bool__(self) -> bool:       # an impasse is never a usable plan
         return False
 
 
@@ -81,7 +90,7 @@ def plan(domain: Domain, state: Iterable[str], goal_or_tasks: Iterable[str] | Ta
     seconds = time.perf_counter() - started
     if isinstance(result, Plan):
         return Plan(result.actions, result.cost, planner, seconds, result.stats)
-    return Impasse(result.reason, planner, seconds, result.stats)
+    return Impasse(result.reason, planner, seconds, result.stats, result.timed_out)
 
 
 @dataclass(frozen=True)

@@ -12,8 +12,8 @@ from typing import Iterable
 
 import clingo
 
-from midca import prolog
-from midca.domain import Domain
+from midca.logic import prolog
+from midca.logic.domain import Domain
 from midca.planners import Impasse, Limits, Plan
 
 ENCODING = files("midca.planners") / "asp.lp"
@@ -75,7 +75,7 @@ def _solve(facts: list[str], names: dict[int, str], limits: Limits) -> Plan | Im
             if not handle.wait(max(0.0, deadline - time.monotonic())):
                 handle.cancel()
                 return Impasse(f"search limit reached: wall time ({limits.max_seconds:g} s) "
-                               f"at horizon {t}", stats={"horizon": t})
+                               f"at horizon {t}", stats={"horizon": t}, timed_out=True)
             if handle.get().satisfiable:
                 steps = sorted((s.arguments[1].number, s.arguments[0].number) for s in found)
                 return Plan(tuple(names[a] for _, a in steps), len(steps), stats={"horizon": t})

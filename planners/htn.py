@@ -3,8 +3,8 @@ from __future__ import annotations
 
 from typing import Iterable
 
-from midca import prolog
-from midca.domain import Domain
+from midca.logic import prolog
+from midca.logic.domain import Domain
 from midca.planners import Impasse, Limits, Plan, Tasks
 
 
@@ -20,4 +20,4 @@ def plan(domain: Domain, state: Iterable[str], goal_or_tasks, limits: Limits) ->
     stats = {"nodes": r["nodes"]}
     if r["status"] == "plan":
         return Plan(tuple(r["actions"]), r["cost"], stats=stats)
-    return Impasse(r["reason"], stats=stats)
+    return Impasse(r["reason"], stats=stats, timed_out=r.get("timed_out") == "true")

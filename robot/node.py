@@ -32,7 +32,7 @@ OBJECT_PERIOD = 0.1
 class Piece:
     """A piece to lay out on the table (from the domain's robot_piece/5), on `on` or the table."""
     name: str
-    shape: str            # block or pyramid
+    shape: str            # block or roof
     width: float          # metres
     height: float
     colour: str           # a colour name matplotlib knows
@@ -150,7 +150,7 @@ class RobotNode:
         return self.sim.let_go(self.arm, place)
 
     def home(self) -> SkillResult:
-        """Back to the ready pose: a hand left over a tower is in the other hand's way."""
+        """Back to the ready pose: a hand left over a stack is in the other hand's way."""
         if self.arm is None:
             return SkillResult(True, "")
         return self.sim.home(self.arm)
@@ -220,25 +220,24 @@ SKILLS = {"reach_above": 1, "reach": 1, "grasp": 1, "raise": 0, "release": 0, "h
 
 
 def domain_pieces(domain, state) -> list[Piece]:
-    """The pieces of a state, in an order where each comes after what it stands on: the towers
-    from the domain's towers/1, the looks from its robot_piece/5.  ValueError says what is missing."""
-    from midca.errors import KbError
-    towers = domain.towers(state)
-    if towers is None:
-        raise ValueError(f"domain {domain.name} has no towers/1: nothing to lay out on the table")
-    try:
-        looks = {a["N"]: a for a in domain.ask(state, "robot_piece(N, S, W, H, C)")}
-    except KbError:
+    """The pieces of a state, in an order where each comes after what it stands on: the stacks
+    from the domain's stacks/1, the looks from its robot_piece/5.  ValueError says what is missing."""
+    from midca.logic.vocabulary import Vocabulary
+    stacks = domain.stacks(state)
+    if stacks is None:
+        raise ValueError(f"domain {domain.name} has no stacks/1: nothing to lay out on the table")
+    looks = {name: look for name, *look in Vocabulary(domain).pieces(state)}
+    if not looks:
         raise ValueError(f"domain {domain.name} has no robot_piece/5, which says how its pieces "
-                         "look on the table (see kb/README.md, \"On a robot\")") from None
+                         "look on the table (see kb/README.md, \"On a robot\")")
     pieces = []
-    for tower in towers:
-        for below, name in zip([None] + tower[:-1], tower):
+    for stack in stacks:
+        for below, name in zip([None] + stack[:-1], stack):
             if name not in looks:
                 raise ValueError(f"domain {domain.name} says nothing of how {name} looks: add "
                                  f"robot_piece({name}, Shape, Width, Height, Colour) to its robot.pl")
-            a = looks[name]
-            pieces.append(Piece(name, a["S"], float(a["W"]), float(a["H"]), a["C"], below))
+            shape, width, height, colour = looks[name]
+            pieces.append(Piece(name, shape, float(width), float(height), colour, below))
     return pieces
 
 
@@ -250,12 +249,12 @@ def lay_out(sim: Sim, pieces: list[Piece]) -> None:
             rgba = to_rgba(piece.colour)
         except ValueError:
             raise ValueError(f"piece {piece.name}: unknown colour {piece.colour!r}") from None
-        if piece.shape == "pyramid":
-            sim.add_pyramid(piece.name, size=piece.width, height=piece.height, color=rgba, on=piece.on)
+        if piece.shape == "roof":
+            sim.add_roof(piece.name, size=piece.width, height=piece.height, color=rgba, on=piece.on)
         elif piece.shape == "block":
             sim.add_block(piece.name, size=piece.width, color=rgba, on=piece.on)
         else:
-            raise ValueError(f"piece {piece.name}: unknown shape {piece.shape!r}; known: block, pyramid")
+            raise ValueError(f"piece {piece.name}: unknown shape {piece.shape!r}; known: block, roof")
 
 
 def main(pieces: list[Piece], seed: int = 0, max_seconds: float = 600.0, drop_prob: float = 0.0,

@@ -1,4 +1,4 @@
-"""A simulated Baxter at a table of blocks and pyramids, in PyBullet, with skills that report.
+"""A simulated Baxter at a table of blocks and roofs, in PyBullet, with skills that report.
 
 `Sim` loads a Baxter model (`models.py`: the primitive one of `baxter.py` or Rethink's
 meshes; fixed base, at the origin), a table in front of it, and whatever objects are
@@ -58,7 +58,7 @@ FRICTION = {"finger": 1.5, "object": 1.0, "table": 0.8}
 GRIP_FORCE = 8.0                  # N a finger; squeezing harder makes PyBullet jitter
 
 BLOCK_MASS = 0.1
-PYRAMID_MASS = 0.08
+ROOF_MASS = 0.08
 
 APPROACH = 0.12                   # how high above an object the hand comes in and leaves
 LIFT = 0.15                       # how high `pick` lifts
@@ -81,7 +81,7 @@ class SkillResult:
 class _Object:
     name: str
     body: int
-    kind: str           # "block" or "pyramid"
+    kind: str           # "block" or "roof"
     width: float        # of the square footprint
     height: float
     grip: float         # the gripper point's height above the object's centre for a grasp
@@ -109,7 +109,7 @@ class Sim:
     """Baxter, a table and objects in one PyBullet world.
 
     `gui=False` runs headless (p.DIRECT); `seed` drives the one random choice, where
-    `add_block`/`add_pyramid` put an object when no place is given; `model` is one of
+    `add_block`/`add_roof` put an object when no place is given; `model` is one of
     `models.NAMES` (`full` raises `models.ModelUnavailable` when it is not installed).
     """
 
@@ -235,12 +235,12 @@ class Sim:
         self._add(_Object(name, -1, "block", size, size, _grip_height(self.model, size, 0.0125)),
                   shape, look, BLOCK_MASS, xy, on)
 
-    def add_pyramid(self, name: str, xy: tuple[float, float] | None = None, size: float = 0.045,
-                    height: float = 0.06, color: tuple[float, float, float, float] | None = None,
-                    on: str | None = None) -> None:
-        """A roof: a square post with a pyramid on top, one convex shape.
+    def add_roof(self, name: str, xy: tuple[float, float] | None = None, size: float = 0.045,
+                 height: float = 0.06, color: tuple[float, float, float, float] | None = None,
+                 on: str | None = None) -> None:
+        """A roof: a square post with a four-sided point on top, one convex shape.
 
-        A true pyramid slips out of parallel fingers (its faces push it away); the
+        A shape that is all point slips out of parallel fingers (its faces push it away); the
         straight-sided lower two thirds give the fingers something to hold, and the point
         still says that nothing goes on top.
         """
@@ -256,9 +256,9 @@ class Sim:
         look = p.createVisualShape(p.GEOM_MESH, vertices=points, indices=faces,
                                    rgbaColor=self._color(color), physicsClientId=self.client)
         # Only the apex is above the palm: 6 mm of air over it is enough.
-        self._add(_Object(name, -1, "pyramid", size, height,
+        self._add(_Object(name, -1, "roof", size, height,
                           _grip_height(self.model, height, 0.006)),
-                  shape, look, PYRAMID_MASS, xy, on)
+                  shape, look, ROOF_MASS, xy, on)
 
     def _color(self, color):
         return color if color is not None else COLORS[len(self.objects) % len(COLORS)]
@@ -313,7 +313,7 @@ class Sim:
         return p.getEulerFromQuaternion(orn)[2]
 
     def top(self, name: str) -> float:
-        """The height of an object's top face (for a pyramid, of its apex)."""
+        """The height of an object's top face (for a roof, of its apex)."""
         return self.pose(name)[2] + self.objects[name].height / 2
 
     def arm_for(self, name: str) -> str:

@@ -1,4 +1,4 @@
-"""The world on a robot: the agent's world interface (as midca.world.SimWorld) over ROS 2.
+"""The world on a robot: the agent's world interface (as midca.cycle.world.SimWorld) over ROS 2.
 
 Messages arrive on subscriptions; `receive` hands them to Perceive (memory's inbox),
 and `observe` turns the latest object poses into state atoms with the domain's
@@ -31,7 +31,8 @@ import sys
 import time
 from collections import deque
 
-from midca.domain import Domain, Transition
+from midca.logic.domain import Domain, Transition
+from midca.logic.vocabulary import Vocabulary
 from midca.robot import transport as t
 
 SKILL_TIMEOUT = 60.0        # seconds a skill may take
@@ -39,8 +40,7 @@ LOST_AFTER = 5.0            # seconds without a message from the robot: the robo
 INBOX_KEEP = 100            # messages kept per topic between two receive() calls
 
 OBJECTS, FEEDBACK, SKILL = "/robot/objects", "/robot/feedback", "/robot/skill"
-GEOMETRIC = ("on(", "ontable(", "clear(", "holding(", "handempty")   # what the robot's view says
-NAME = re.compile(r"[a-z][A-Za-z0-9_]*")    # a plain Prolog atom: safe inside a query text
+NAME = re.compile(r"[a-z][A-Za-z0-9_]*")    # a plain Prolog atom, as the domain names objects
 
 
 class RobotLost(RuntimeError):
@@ -109,8 +109,9 @@ def _ignored(topic: str, text) -> None:
 class RobotWorld:
     def __init__(self, domain: Domain, beliefs, bus):
         self.domain = domain
+        self.vocabulary = Vocabulary(domain)
         self.bus = bus
-        self.rest = frozenset(a for a in beliefs if not a.startswith(GEOMETRIC))
+        self.rest = self.vocabulary.unseen(beliefs)      # what the robot's view cannot tell
         self.objects = bus.subscription(OBJECTS, t.String_)
         self.feedback = bus.subscription(FEEDBACK, t.String_)
         self.commands = bus.publisher(SKILL, t.String_)
@@ -173,17 +174,12 @@ class RobotWorld:
         self._drain()
         if self.last_view is None:
             return self.state
-        poses = ",".join(f"pose({n},{x:.4f},{y:.4f},{z:.4f})"
-                         for n, (x, y, z) in sorted(self.last_view["poses"].items()))
-        held = ",".join(self.last_view["held"])
-        atoms = self.domain.ask(self.rest, f"perceived([{poses}], [{held}], Atoms)", 1)[0]["Atoms"]
-        self.state = self.rest | frozenset(atoms)
+        self.state = self.rest | self.vocabulary.perceived(self.last_view["poses"], self.last_view["held"])
         return self.state
 
     def operationalise(self, action: str) -> list:
         """The robot skills the domain's robot_skills/2 gives for an action ([] if none)."""
-        answers = self.domain.ask(self.state, f"robot_skills({action}, Skills)", 1)
-        return answers[0]["Skills"] if answers else []
+        return self.vocabulary.skills(self.state, action)
 
     def act(self, action: str, skills=None) -> Transition:
         """Carry an action out with its skills (operationalised now when not given)."""
@@ -191,7 +187,7 @@ class RobotWorld:
         if not skills:                              # no robot needed: the operators' γ
             result = self.domain.apply(self.state, [action])
             if result.ok:
-                self.rest = frozenset(a for a in result.state if not a.startswith(GEOMETRIC))
+                self.rest = self.vocabulary.unseen(result.state)
                 self.state = result.state
             return result
         before = self.state

@@ -142,7 +142,7 @@ class Agent:
         for h in self.world.events:
             for name in self.vocabulary.counted((), "event", h.event):
                 tallies[name] = tallies.get(name, 0) + 1
-        return {"score": self.memory.get("score"), **tallies, "tallies": list(tallies),
+        return {"score": self.memory.get("score"), **tallies, "counters": list(tallies),
                 "cycles": self.cycle, "strategy": self.strategy, "meta": self.meta,
                 "planner": self.memory.get("planner"),
                 "goals": [g for g in goals.log if g["op"] in ("formulate", "change", "achieve", "drop")],

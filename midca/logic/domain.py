@@ -3,7 +3,7 @@
 A domain is a folder under `kb/domains/` (or any folder) of Prolog files in
 the vocabulary of `kb/README.md`, and optionally ASP files.  `Domain.load`
 reads it into a Prolog module of its own; a state is a set of ground atoms,
-exchanged with Prolog as text in canonical Prolog syntax (`on(a,b)`).
+exchanged with Prolog as text in canonical Prolog syntax (`p(a,b)`).
 """
 from __future__ import annotations
 
@@ -13,10 +13,10 @@ from importlib.resources import files
 from pathlib import Path
 from typing import Iterable
 
-from midca import asp, prolog
+from midca.logic import asp_check, prolog
 from midca.errors import Finding, KbError
 
-State = frozenset  # of atom texts, e.g. frozenset({"on(a,b)", "handempty"})
+State = frozenset  # of atom texts, e.g. frozenset({"at(p1,hall)", "free_hands"})
 
 
 def domains_root() -> Path:
@@ -63,6 +63,7 @@ class Domain:
     folder: Path
     module: str
     findings: list[Finding] = field(default_factory=list)
+    cache: dict = field(default_factory=dict, compare=False, repr=False)   # what others derive once
 
     @classmethod
     def load(cls, spec: str | os.PathLike, strict: bool = True) -> "Domain":
@@ -74,12 +75,17 @@ class Domain:
         r = prolog.once("kb_load(N, Fs, M, Found)", N=folder.name, Fs=pl_files)
         found = _findings(r["Found"])
         patterns = sorted(folder.glob("*.lp"))
-        found += asp.check_files(patterns) + asp.lint_patterns(patterns)
+        found += asp_check.check_files(patterns)
         domain = cls(folder.name, folder, r["M"], sorted(found))
         if strict and domain.errors:
-            prolog.once("kb_unload(M)", M=domain.module)
+            domain.unload()
             raise KbError(domain.errors)
+        prolog.once("agent_init_parameters(M)", M=domain.module)
         return domain
+
+    def unload(self) -> None:
+        """Forget the domain's Prolog module (the Domain is of no use after)."""
+        prolog.once("kb_unload(M)", M=self.module)
 
     @property
     def errors(self) -> list[Finding]:
@@ -88,13 +94,34 @@ class Domain:
     def reload(self) -> "Domain":
         """A fresh load of the same folder (the old module is kept if the new one fails)."""
         new = Domain.load(self.folder)
-        prolog.once("kb_unload(M)", M=self.module)
+        self.unload()
         return new
 
     def describe(self) -> dict:
         """The domain's declared predicates, operators and compound tasks."""
         d = prolog.once("kb_describe(M, D)", M=self.module)["D"]
         return {k: list(v) for k, v in d.items()}
+
+    def declared(self) -> frozenset:
+        """name/arity of the predicates and types a state of the domain may hold."""
+        if "declared" not in self.cache:
+            self.cache["declared"] = frozenset(self.describe()["predicates"])
+        return self.cache["declared"]
+
+    def changing_predicates(self) -> list[str]:
+        """name/arity of the predicates some operator or event adds or deletes."""
+        return prolog.once("changing_predicates(M, _Ps), maplist(term_text, _Ps, Ts)",
+                           M=self.module)["Ts"]
+
+    def ground_events(self, state: Iterable[str]) -> list[dict]:
+        """The ground instances of the domain's events reachable from `state` (through its
+        operators and events), each a dict: name, pre, pre_not, del, add."""
+        self.set_state(state)
+        r = prolog.once("ground_events(M, _R), (_R = events(Es) -> E = [] ; _R = error(E), Es = [])",
+                        M=self.module)
+        if r["E"]:
+            raise KbError(f"domain {self.name}: {r['E']}")
+        return r["Es"]
 
     def generate(self, size: int, seed: int = 0) -> str:
         """A random problem file of the given size from the domain's generate/3."""
@@ -142,11 +169,17 @@ class Domain:
         except prolog.QueryError as e:
             raise KbError(f"{self.name}: the query {query} failed: {e}") from None
 
-    def towers(self, state: Iterable[str]) -> list[list[str]] | None:
-        """The state as towers (bottom first), if the domain defines towers/1 to draw it."""
-        r = prolog.janus().query_once("kb_towers(M, S, T)", {"M": self.module, "S": list(state)})
-        # (fails, rather than errs, for a domain without towers/1)
+    def stacks(self, state: Iterable[str]) -> list[list[str]] | None:
+        """The state as stacks (bottom first), if the domain defines stacks/1 to draw it."""
+        r = prolog.janus().query_once("kb_stacks(M, S, T)", {"M": self.module, "S": joined(state)})
+        # (fails, rather than errs, for a domain without stacks/1)
         return r["T"] if r["truth"] is True else None
+
+    def picture(self, state: Iterable[str]) -> tuple[list[str], list[str]]:
+        """(lines, rest): the domain's picture/1 of the state ([] without one), and the atoms
+        that neither it nor the stacks show (pictured/1 says which they show)."""
+        r = prolog.once("kb_picture(M, S, L, R)", M=self.module, S=sorted(state))
+        return list(r["L"]), sorted(r["R"])
 
     def unmet(self, state: Iterable[str], goal: Iterable[str]) -> list[str]:
         """The literals of `goal` that do not hold in `state`."""
@@ -171,13 +204,13 @@ class Transition:
     reason: str = ""
 
 
-Discrepancy = tuple  # (expected literals, observed literals), each a tuple of texts
+Discrepancy = tuple  # (cycle or None, expected literals, observed literals)
 
 
 @dataclass(frozen=True)
 class Problem:
     """A problem file: an initial state and a goal (atoms) or HTN tasks; or a history file
-    of earlier discrepancies, `discrepancy(Expected, Observed)` facts, oldest first."""
+    of earlier discrepancies, `discrepancy(Cycle, Expected, Observed)` facts, oldest first."""
     file: Path
     init: State
     goal: tuple[str, ...] = ()
@@ -193,5 +226,20 @@ class Problem:
             found.append(Finding(str(p), 0, "no init/1 fact: a problem needs its initial state"))
         if found:
             raise KbError(found)
-        history = tuple((tuple(d["expected"]), tuple(d["observed"])) for d in r["history"])
+        history = tuple((None if d["cycle"] == "none" else d["cycle"], tuple(d["expected"]),
+                         tuple(d["observed"])) for d in r["history"])
         return cls(p, frozenset(r["init"]), tuple(r["goal"]), tuple(r["tasks"]), history)
+
+
+START = Path("problems", "start.pl")
+
+
+def start_problem(folder: Path, problem: str | os.PathLike | None = None) -> Path:
+    """The problem a domain's agent starts from: `problem`, else the domain's problems/start.pl."""
+    path = Path(problem) if problem is not None else folder / START
+    if not path.is_file():
+        if problem is not None:
+            raise KbError(f"no such problem file: {problem}")
+        raise KbError([Finding(str(folder), 0, f"no {START} to start the agent from "
+                               "(give one with --problem FILE)")])
+    return path

@@ -1,0 +1,419 @@
+"""The explainer: abduction in clingo over a history of episodes (explain/abduce.lp).
+
+An `Episode` is one cycle in which the agent saw something other than it
+expected: the state it expected (`before`), and the literals it saw against
+that expectation.  `explain(domain, history)` returns the explanations of
+the whole history, best first: hidden causes and events at their cycles that
+account for every observation at its time, and contradict none.  What no
+explanation can account for is named in `Explanations.unexplained`; the rest
+is still explained.
+
+The events are the domain's own (event/4): their preconditions and effects
+come from its operators' file, so the patterns (`explain*.lp`) only say what
+may be assumed at what cost, which hidden causes there are, and which goals
+counter what.  The program is grounded once per domain, set of static facts
+and number of episode slots, and reused: a question only switches externals.
+"""
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field, replace
+from importlib.resources import files
+from typing import Iterable, Sequence
+
+import clingo
+
+from midca.errors import KbError
+
+ENCODING = files("midca.explain") / "abduce.lp"
+MODEL_CAP = 200          # explanations enumerated beyond the optimal ones, at most
+
+
+# --- literals as clingo symbols ------------------------------------------------------
+
+@functools.lru_cache(maxsize=65536)
+def to_symbol(text: str) -> clingo.Symbol:
+    """midca's literal text as a clingo symbol: not(A) becomes neg(A)."""
+    from midca.logic.literals import Literal
+    literal = Literal(text)
+    try:
+        atom = clingo.parse_term(literal.atom)
+    except RuntimeError as e:
+        raise KbError(f"bad literal {text}: not a ground atom ({e})") from None
+    return atom if literal.positive else clingo.Function("neg", [atom])
+
+
+@functools.lru_cache(maxsize=65536)
+def to_text(symbol: clingo.Symbol) -> str:
+    """A clingo literal as midca's text: neg(A) becomes not(A)."""
+    if symbol.type == clingo.SymbolType.Function and symbol.name == "neg" and len(symbol.arguments) == 1:
+        return f"not({symbol.arguments[0]})"
+    return str(symbol)
+
+
+# --- questions and answers -------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Episode:
+    """One cycle's surprise: the state the agent expected, and what it saw against it."""
+    cycle: int
+    before: frozenset                    # atoms expected to hold before the cycle's events
+    observed: tuple[str, ...]            # literals seen against expectation
+    expected: tuple[str, ...] = ()       # literals expected in their place (for the symptoms)
+
+    @classmethod
+    def of(cls, state: Iterable[str], expected: Iterable[str] = (), observed: Iterable[str] = (),
+           cycle: int = 0) -> "Episode":
+        return cls(cycle, frozenset(state), tuple(observed), tuple(expected))
+
+    def without(self, literals: Iterable[str]) -> "Episode":
+        """The episode with some of its observations set aside."""
+        drop = set(literals)
+        return replace(self, observed=tuple(o for o in self.observed if o not in drop))
+
+
+@dataclass(frozen=True)
+class Step:
+    """One link of a derivation: at `cycle`, `literal` holds by `by` (a rule or an event),
+    because each of `sources` does."""
+    cycle: int
+    literal: str
+    by: str
+    kind: str                            # rule or event
+    sources: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Goal:
+    """A goal an explanation calls for: achieving `goal` blocks `counters`."""
+    goal: str
+    priority: int
+    counters: str
+
+
+@dataclass(frozen=True)
+class Explanation:
+    hypotheses: tuple[tuple[str, int], ...]          # hidden causes (literal, cost), sorted
+    events: tuple[tuple[int, str, int], ...]         # (cycle, event, cost), in time order
+    cost: int
+    derivation: tuple[Step, ...]
+    observations: tuple[tuple[int, str], ...]        # the observations explained, (cycle, literal)
+    known: frozenset = frozenset()                   # (cycle, literal) used as they were known
+    goals: tuple[Goal, ...] = ()
+
+    def assumptions(self, cycles: bool = True) -> list[str]:
+        """Everything assumed, as text: hidden causes, then events (`event@cycle`)."""
+        return [h for h, _ in self.hypotheses] + [f"{e}@{c}" if cycles else e for c, e, _ in self.events]
+
+    def step_for(self, literal: str, cycle: int | None = None) -> Step | None:
+        return next((s for s in self.derivation if s.literal == literal
+                     and (cycle is None or s.cycle == cycle)), None)
+
+    def events_at(self, cycle: int) -> list[str]:
+        return [e for c, e, _ in self.events if c == cycle]
+
+    def tree(self, literal: str, cycle: int | None = None, depth: int = 0,
+             seen: frozenset = frozenset()) -> list[str]:
+        """The derivation of `literal` (at `cycle`, by default its latest), as indented lines."""
+        pad = "  " * depth
+        costs = dict(self.hypotheses)
+        if literal in costs:
+            return [f"{pad}{literal}   hypothesis, cost {costs[literal]}"]
+        step = self.step_for(literal, cycle) if cycle is not None else next(
+            (s for s in reversed(self.derivation) if s.literal == literal), None)
+        if step is None or (literal, step.cycle) in seen:
+            return [f"{pad}{literal}   known"]
+        if step.kind == "event":
+            cost = next(c for cy, e, c in self.events if cy == step.cycle and e == step.by)
+            lines = [f"{pad}{literal}   by the event {step.by}, cost {cost}"]
+        else:
+            lines = [f"{pad}{literal}   by {step.by}"]
+        for source in step.sources:
+            lines += self.tree(source, step.cycle, depth + 1, seen | {(literal, step.cycle)})
+        return lines
+
+    def as_dict(self) -> dict:
+        return {"hypotheses": [h for h, _ in self.hypotheses],
+                "events": [{"cycle": c, "event": e, "cost": k} for c, e, k in self.events],
+                "cost": self.cost,
+                "derivation": [{"cycle": s.cycle, "literal": s.literal, "by": s.by, "kind": s.kind,
+                                "from": list(s.sources)} for s in self.derivation],
+                "goals": [{"goal": g.goal, "priority": g.priority, "counters": g.counters}
+                          for g in self.goals]}
+
+
+class Explanations(list):
+    """Explanations, best first.  `unexplained` lists the (cycle, literal) observations that no
+    explanation accounts for (the others are explained without them); `symptoms` names what
+    each observation is (a contradiction of what was expected, a surprise, or a named symptom)."""
+
+    def __init__(self, items=(), unexplained=(), symptoms=None):
+        super().__init__(items)
+        self.unexplained = list(unexplained)
+        self.symptoms = dict(symptoms or {})
+
+    @property
+    def complete(self) -> bool:
+        """Everything observed is explained."""
+        return bool(self) and not self.unexplained
+
+    def as_dict(self) -> dict:
+        return {"explanations": [e.as_dict() for e in self],
+                "unexplained": [{"cycle": c, "literal": o} for c, o in self.unexplained],
+                "symptoms": [{"cycle": c, "literal": o, "symptom": s}
+                             for (c, o), s in self.symptoms.items()]}
+
+
+# --- the grounded program ----------------------------------------------------------------
+
+@dataclass
+class _Program:
+    """abduce.lp with a domain's patterns and events, grounded for one set of statics."""
+    control: clingo.Control
+    slots: int
+    universe: frozenset                          # atoms that before/2 speaks of
+    literals: frozenset                          # literals that obs/2 speaks of
+    costs: dict = field(default_factory=dict)    # abducible -> cost
+    events: frozenset = frozenset()              # event instances
+    causes: dict = field(default_factory=dict)   # rule -> effect
+    antecedents: dict = field(default_factory=dict)   # rule -> [literal]
+    requires: dict = field(default_factory=dict)      # assumption -> [literal]
+    adds: dict = field(default_factory=dict)     # event -> [atom]
+    dels: dict = field(default_factory=dict)     # event -> [atom]
+    counters: dict = field(default_factory=dict)  # literal text -> [(goal text, priority)]
+    symptoms: dict = field(default_factory=dict)  # literal -> name
+    true: frozenset = frozenset()                # the externals now true
+    covered: frozenset = frozenset()             # the atoms of the states it was grounded from
+
+
+def _collect(ctl: clingo.Control, name: str, arity: int):
+    return [a.symbol.arguments for a in ctl.symbolic_atoms.by_signature(name, arity)]
+
+
+def _build(domain, statics: frozenset, slots: int, events: list[dict]) -> _Program:
+    from midca.logic.asp_check import Messages
+    log = Messages()
+    ctl = clingo.Control(["--warn=none"], logger=log)
+    facts = [f"{s}." for s in statics] + [f"slot(0..{slots - 1})."]
+    for e in events:
+        name = to_symbol(e["name"])
+        facts.append(f"event({name}).")
+        for key in ("pre", "pre_not", "add", "del"):
+            facts += [f"{key}({name},{to_symbol(f)})." for f in e[key]]
+    try:
+        ctl.load(str(ENCODING))
+        for f in pattern_files(domain):
+            ctl.load(str(f))
+        ctl.add("base", [], "\n".join(facts))
+        ctl.ground([("base", [])])
+    except RuntimeError:
+        raise KbError(log.findings or f"clingo could not load the patterns of {domain.name}") from None
+    p = _Program(ctl, slots,
+                 frozenset(a[0] for a in _collect(ctl, "fluent", 1)),
+                 frozenset(a[0] for a in _collect(ctl, "literal", 1)))
+    p.events = frozenset(a[0] for a in _collect(ctl, "event", 1))
+    p.costs = {h: c.number for h, c in _collect(ctl, "abducible", 2)}
+    p.causes = {r: e for r, e in _collect(ctl, "cause", 2)}
+    for r, a in _collect(ctl, "if", 2):
+        p.antecedents.setdefault(r, []).append(a)
+    for h, lit in _collect(ctl, "requires", 2):
+        p.requires.setdefault(h, []).append(lit)
+    for e, f in _collect(ctl, "add", 2):
+        p.adds.setdefault(e, []).append(f)
+    for e, f in _collect(ctl, "del", 2):
+        p.dels.setdefault(e, []).append(f)
+    for sources in (*p.antecedents.values(), *p.requires.values()):
+        sources.sort(key=str)                    # a stable order to show them in
+    for goal, literal, priority in _collect(ctl, "counter", 3):
+        p.counters.setdefault(to_text(literal), []).append((to_text(goal), priority.number))
+    p.symptoms = {lit: name.name for name, lit in _collect(ctl, "symptom", 2)}
+    return p
+
+
+def pattern_files(domain) -> list:
+    return sorted(domain.folder.glob("explain*.lp"))
+
+
+class Explainer:
+    """The explainer of one domain: its programs, grounded once per set of statics."""
+
+    def __init__(self, domain, slots: int = 10):
+        self.domain, self.slots = domain, max(1, slots)
+        self._programs: dict[frozenset, _Program] = {}
+        self._changing: frozenset | None = None
+
+    def changing(self) -> frozenset:
+        """Name/arity of the predicates some operator or event changes."""
+        if self._changing is None:
+            self._changing = frozenset(self.domain.changing_predicates())
+        return self._changing
+
+    def program(self, states: list[frozenset]) -> _Program:
+        """The program for histories over these states: grounded from the relaxed closure of
+        the states (through operators and events), so that every event that could happen in
+        one of them is there; grounded again only when a state brings atoms it lacks."""
+        changing = self.changing()
+        statics = frozenset(to_symbol(a) for a in states[-1] if _indicator(a) not in changing)
+        p = self._programs.get(statics)
+        seen = frozenset().union(*states)
+        if p is None or not seen <= p.covered:
+            reach = seen | (p.covered if p else frozenset())
+            events = self.domain.ground_events(reach)
+            p = _build(self.domain, statics, self.slots, events)
+            p.covered = frozenset(self.domain.state()) | reach
+            self._programs[statics] = p
+        return p
+
+    def explain(self, history: Sequence[Episode], limit: int = 5) -> Explanations:
+        """Ranked explanations of every observation of `history` (oldest episode first)."""
+        history = [e for e in history if e.observed][-self.slots:]
+        if not history:
+            return Explanations()
+        p = self.program([e.before for e in history])
+        observations = [(t, to_symbol(o)) for t, e in enumerate(history) for o in dict.fromkeys(e.observed)]
+        cycle = [e.cycle for e in history]
+        symptoms = {(cycle[t], to_text(o)): _symptom(p, o, history[t]) for t, o in observations}
+        outside = [(t, o) for t, o in observations if o not in p.literals]
+        inside = [(t, o) for t, o in observations if o in p.literals]
+        if not inside:                       # nothing in the patterns or events can cause these
+            return Explanations([], [(cycle[t], to_text(o)) for t, o in outside], symptoms)
+        _assign(p, history, inside)
+        models = _solve(p, inside, limit)
+        best_unexplained = models[0][1] if models else set(inside)
+        unexplained = sorted(set(outside) | best_unexplained, key=lambda x: (x[0], str(x[1])))
+        explained = [x for x in inside if x not in best_unexplained]
+        if not explained:
+            return Explanations([], [(cycle[t], to_text(o)) for t, o in unexplained], symptoms)
+        by_assumptions = {}
+        for symbols, _ in models:
+            hyps = frozenset(s.arguments[0] for s in symbols if s.name == "hyp")
+            haps = frozenset((s.arguments[1].number, s.arguments[0]) for s in symbols if s.name == "hap")
+            by_assumptions.setdefault((hyps, haps), symbols)
+        keys = list(by_assumptions)
+        minimal = [k for k in keys if not any(o != k and o[0] <= k[0] and o[1] <= k[1] for o in keys)]
+
+        def rank(k):
+            cost = sum(p.costs[h] for h in k[0]) + sum(p.costs[e] for _, e in k[1])
+            return cost, len(k[0]) + len(k[1]), sorted(map(str, k[0])), sorted(map(str, k[1]))
+
+        best = sorted(minimal, key=rank)[:limit]
+        return Explanations([_explanation(p, by_assumptions[k], explained, history) for k in best],
+                            [(cycle[t], to_text(o)) for t, o in unexplained], symptoms)
+
+
+@functools.lru_cache(maxsize=65536)
+def _indicator(text: str) -> str:
+    """name/arity of an atom's text."""
+    symbol = to_symbol(text)
+    return f"{symbol.name}/{len(symbol.arguments)}" if symbol.type == clingo.SymbolType.Function else ""
+
+
+def _symptom(p: _Program, o: clingo.Symbol, episode: Episode) -> str:
+    if o in p.symptoms:
+        return p.symptoms[o]
+    complement = o.arguments[0] if o.name == "neg" else clingo.Function("neg", [o])
+    expected = {to_symbol(x) for x in episode.expected}
+    return "contradiction" if complement in expected else "surprise"
+
+
+def _assign(p: _Program, history: Sequence[Episode], inside: list) -> None:
+    """Make exactly this question's externals true, flipping only those that change."""
+    true = {clingo.Function("used", [clingo.Number(t)]) for t in range(len(history))}
+    for t, e in enumerate(history):
+        slot = clingo.Number(t)
+        true.update(clingo.Function("before", [a, slot]) for a in map(to_symbol, e.before)
+                    if a in p.universe)
+    true.update(clingo.Function("obs", [o, clingo.Number(t)]) for t, o in inside)
+    true = frozenset(true)
+    for symbol in p.true - true:
+        p.control.assign_external(symbol, False)
+    for symbol in true - p.true:
+        p.control.assign_external(symbol, True)
+    p.true = true
+
+
+def _solve(p: _Program, observations: list, limit: int) -> list[tuple[list, set]]:
+    """(shown symbols, unexplained observations) of the optimal models and, when there are
+    fewer than `limit`, of others up to MODEL_CAP that leave the same observations unexplained."""
+    def unexplained(symbols):
+        return {(s.arguments[1].number, s.arguments[0]) for s in symbols if s.name == "unexplained"}
+
+    models: list[tuple[list, set]] = []
+    conf = p.control.configuration.solve
+    conf.opt_mode, conf.models = "optN", "0"
+    with p.control.solve(yield_=True) as handle:
+        for m in handle:
+            if m.optimality_proven:
+                symbols = m.symbols(shown=True)
+                models.append((symbols, unexplained(symbols)))
+    if models and len(models) < limit:
+        left = models[0][1]
+        assumptions = [(clingo.Function("unexplained", [o, clingo.Number(t)]), (t, o) in left)
+                       for t, o in observations]
+        conf.opt_mode, conf.models = "ignore", str(MODEL_CAP)
+        with p.control.solve(yield_=True, assumptions=assumptions) as handle:
+            for m in handle:
+                symbols = m.symbols(shown=True)
+                models.append((symbols, left))
+    return models
+
+
+def _explanation(p: _Program, model: list, observations: list, history: Sequence[Episode]) -> Explanation:
+    cycle = [e.cycle for e in history]
+    hyps = {s.arguments[0] for s in model if s.name == "hyp"}
+    haps = {(s.arguments[1].number, s.arguments[0]) for s in model if s.name == "hap"}
+    fired = {(s.arguments[1].number, s.arguments[0]) for s in model if s.name == "fires"}
+    relevant = {(s.arguments[1].number, s.arguments[0]) for s in model if s.name == "relevant"}
+    steps, used_known = [], set()
+    for t, literal in sorted(relevant, key=lambda x: (x[0], str(x[1]))):
+        if literal in hyps:
+            continue
+        rules = sorted((r for tr, r in fired if tr == t and p.causes.get(r) == literal), key=str)
+        makers = sorted((e for te, e in haps if te == t and _makes(p, e, literal)), key=str)
+        if rules:
+            r = rules[0]
+            steps.append(Step(cycle[t], to_text(literal), str(r), "rule",
+                              tuple(to_text(a) for a in p.antecedents.get(r, []))))
+        elif makers:
+            e = makers[0]
+            steps.append(Step(cycle[t], to_text(literal), str(e), "event",
+                              tuple(to_text(a) for a in p.requires.get(e, []))))
+        else:
+            used_known.add((cycle[t], to_text(literal)))
+    events = tuple(sorted((cycle[t], str(e), p.costs[e]) for t, e in haps))
+    e = Explanation(tuple(sorted((to_text(h), p.costs[h]) for h in hyps)), events,
+                    sum(p.costs[h] for h in hyps) + sum(c for _, _, c in events), tuple(steps),
+                    tuple((cycle[t], to_text(o)) for t, o in observations), frozenset(used_known))
+    return replace(e, goals=_goals(p, e))
+
+
+def _makes(p: _Program, event, literal) -> bool:
+    if literal.type == clingo.SymbolType.Function and literal.name == "neg" and len(literal.arguments) == 1:
+        return literal.arguments[0] in p.dels.get(event, ())
+    return literal in p.adds.get(event, ())
+
+
+def _goals(p: _Program, e: Explanation) -> tuple[Goal, ...]:
+    """For each observation, the goal that counters the deepest literal (or event) of its
+    derivation that some goal counters."""
+    counters = p.counters
+    goals: dict[str, Goal] = {}
+    for cycle, o in e.observations:
+        best, best_depth = None, -1
+        stack = [(o, cycle, 0, frozenset())]
+        while stack:
+            literal, at, depth, seen = stack.pop()
+            if literal in counters and depth > best_depth:
+                best, best_depth = literal, depth
+            step = e.step_for(literal, at)
+            if step is None or (literal, at) in seen:
+                continue
+            seen = seen | {(literal, at)}
+            if step.kind == "event":           # the event, then what it requires, deeper
+                stack.append((step.by, at, depth + 1, seen))
+                depth += 1
+            stack += [(source, at, depth + 1, seen) for source in step.sources]
+        if best is not None:
+            for goal, priority in counters[best]:
+                goals.setdefault(goal, Goal(goal, priority, best))
+    return tuple(sorted(goals.values(), key=lambda x: (-x.priority, x.goal)))

@@ -1,0 +1,45 @@
+"""Plan (φ): keep the plan while it still achieves the current goal, else plan anew."""
+from __future__ import annotations
+
+from midca.cycle.phase import Phase
+
+
+class Plan(Phase):
+    """φ(s, g', π_g) -> π_g': the stored plan if γ says it still reaches g' from s, else a new
+    plan from the planner in use (which the meta level may replace).  Each action is then
+    operationalised into the world's skills (a robot's; none for the built-in world)."""
+    name = "plan"
+    reads = ("current", "state", "plan", "plan_for", "planner")
+    writes = ("plan", "plan_for", "last_plan", "skills")
+    after = ("intend",)
+    shown = ("current", "plan", "planner")
+
+    def run(self, mem, ctx):
+        from midca.planners import Impasse, Limits, plan, validate
+        goal = mem.get("current")
+        if goal is None:
+            mem.set("last_plan", "none")
+            return {"goal": None}
+        state, stored = mem.get("state"), mem.get("plan") or []
+        planner = mem.get("planner") or "htn"
+        if mem.get("plan_for") == goal and stored and validate(ctx.domain, state, stored, goal).ok:
+            mem.set("last_plan", "kept")
+            return {"goal": list(goal), "kept": len(stored), "planner": planner}
+        result = plan(ctx.domain, state, goal, ctx.planner_limits or Limits(max_seconds=10),
+                      planner=planner)
+        if isinstance(result, Impasse):
+            mem.set("plan", [])
+            mem.set("skills", [])
+            mem.set("plan_for", None)
+            mem.set("last_plan", "timeout" if result.timed_out else "impasse")
+            return {"goal": list(goal), "impasse": result.reason, "planner": planner,
+                    "timed_out": result.timed_out}
+        mem.set("plan", list(result.actions))
+        mem.set("plan_for", goal)
+        mem.set("last_plan", "plan")
+        out = {"goal": list(goal), "plan": list(result.actions), "planner": planner}
+        skills = [ctx.world.operationalise(a) for a in result.actions]
+        mem.set("skills", skills)
+        if any(skills):
+            out["skills"] = skills
+        return out
