@@ -20,7 +20,7 @@ import statistics
 import sys
 import time
 
-from midca.agent import Agent
+from midca.cycle.agent import Agent
 from midca import experiment
 
 

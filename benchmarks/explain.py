@@ -16,7 +16,7 @@ import statistics
 import sys
 import time
 
-from midca.domain import Domain
+from midca.logic.domain import Domain
 from midca import explain as explainer
 
 SIZES = [10, 50, 200]

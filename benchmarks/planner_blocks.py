@@ -21,8 +21,8 @@ import statistics
 import sys
 import time
 
-from midca import prolog
-from midca.domain import Domain
+from midca.logic import prolog
+from midca.logic.domain import Domain
 from midca.planners import Limits, Plan, plan, validate
 
 SIZES = [10, 100, 500, 1000, 2000, 10000]

@@ -16,8 +16,8 @@ import subprocess
 import sys
 import time
 
-from midca.agent import Agent
-from midca.domain import Domain, Problem, domains_root
+from midca.cycle.agent import Agent
+from midca.logic.domain import Domain, Problem, domains_root
 from midca.robot import transport
 from midca.robot.node import domain_pieces, lay_out
 from midca.robot.sim import HZ, Sim

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from midca import prolog
-from midca.domain import Domain, domains_root
+from midca.logic import prolog
+from midca.logic.domain import Domain, domains_root
 
 ROOT = Path(__file__).resolve().parent.parent
 MIDCA = Path(sys.executable).with_name("midca")      # the console script of this venv

@@ -5,8 +5,8 @@ import json
 
 import pytest
 
-from midca.agent import Agent
-from midca.memory import Memory
+from midca.cycle.agent import Agent
+from midca.cycle.memory import Memory
 from midca.phases import Drop, OrderError, Score, check_order, object_phases
 
 from conftest import midca
@@ -169,7 +169,7 @@ def stall_on_an_unreachable_goal(agent):
     """Select on(a,d), which no plan reaches, in Intend records for longer than the meta
     level lets a goal go without progress; the goal graph."""
     from midca.meta import PURSUED_TOO_LONG
-    from midca.trace import Record
+    from midca.cycle.trace import Record
     graph = agent.memory.get("goals")
     graph.formulate(("on(a,d)",), 1, "exogenous", "a roofed base", 0)
     agent.memory.set("current", ("on(a,d)",))
@@ -190,8 +190,8 @@ def test_a_stalled_goal_with_a_weaker_one_is_transformed(domain_copy):
     folder = domain_copy("arsonist")
     (folder / "weaker.pl").write_text("% a roof on a block will do when the roof cannot go on a roof\n"
                                       "weaker_goal([on(a,d)], [on(d,a)]).\n")
-    from midca.domain import Domain, Problem
-    from midca.world import SimWorld
+    from midca.logic.domain import Domain, Problem
+    from midca.cycle.world import SimWorld
     d = Domain.load(folder)
     agent = Agent(d, SimWorld(d, Problem.load(folder / "problems" / "start.pl").init, 0))
     graph = stall_on_an_unreachable_goal(agent)
@@ -222,8 +222,8 @@ def test_a_user_adds_a_phase_of_their_own():
         def run(self, mem, ctx):
             return {"sent": len(mem.get("actions") or [])}
 
-    from midca.domain import Domain, Problem, domains_root
-    from midca.world import SimWorld
+    from midca.logic.domain import Domain, Problem, domains_root
+    from midca.cycle.world import SimWorld
     d = Domain.load("arsonist")
     start = Problem.load(domains_root() / "arsonist" / "problems" / "start.pl").init
     agent = Agent(d, SimWorld(d, start, 0), phases=object_phases() + [Count()])

@@ -8,7 +8,7 @@ import subprocess
 
 import pytest
 
-from midca.domain import domains_root
+from midca.logic.domain import domains_root
 
 from conftest import MIDCA, edit, line_of, midca
 

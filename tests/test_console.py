@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from midca.agent import Agent
+from midca.cycle.agent import Agent
 from midca.console import Console
 
 from conftest import midca

@@ -6,7 +6,7 @@ from collections import Counter
 
 from hypothesis import given, settings, strategies as st
 
-from midca import prolog
+from midca.logic import prolog
 
 from conftest import random_problem
 

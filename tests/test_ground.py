@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import pytest
 
-from midca import prolog
-from midca.domain import Domain, Problem, domains_root
+from midca.logic import prolog
+from midca.logic.domain import Domain, Problem, domains_root
 
 START = Problem.load(domains_root() / "arsonist" / "problems" / "start.pl").init
 PIECES = ("a", "b", "c", "d")            # blocks a, b, c and the pyramid d

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from midca.domain import Domain, Problem, KbError, domains_root
+from midca.logic.domain import Domain, Problem, KbError, domains_root
 from midca.planners import plan, validate
 
 from conftest import edit, line_of

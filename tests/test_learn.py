@@ -1,9 +1,9 @@
 """The learner: FOIL-style goal rules from labelled example states."""
 from __future__ import annotations
 
-from midca import prolog
-from midca.agent import Agent
-from midca.domain import domains_root
+from midca.logic import prolog
+from midca.cycle.agent import Agent
+from midca.logic.domain import domains_root
 
 from conftest import midca
 

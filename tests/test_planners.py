@@ -6,7 +6,7 @@ import time
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from midca.domain import Domain, Problem, domains_root
+from midca.logic.domain import Domain, Problem, domains_root
 from midca.planners import Impasse, Limits, Plan, Tasks, plan, validate
 
 from conftest import random_problem

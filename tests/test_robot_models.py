@@ -11,7 +11,7 @@ import sys
 import pybullet as p
 import pytest
 
-from midca.domain import Domain, Problem, resolve_domain
+from midca.logic.domain import Domain, Problem, resolve_domain
 from midca.robot import models
 from midca.robot.node import Piece, domain_pieces, lay_out
 from midca.robot.sim import HZ, TABLE_TOP, Sim

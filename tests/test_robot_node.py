@@ -167,7 +167,7 @@ def test_a_baxter_joint_command_moves_the_arm_and_a_bad_one_is_ignored(node):
 def test_the_domains_skills_build_the_first_towers_with_either_arm(seed):
     # Each piece is taken by the hand on its side, so pieces cross between the hands; a hand
     # left hovering over the tower used to knock the pyramid off when the other brought it.
-    from midca.domain import Domain, Problem
+    from midca.logic.domain import Domain, Problem
     from midca.robot import transport as t
     from midca.robot.node import RobotNode, domain_pieces, lay_out
     from midca.robot.sim import HZ, Sim

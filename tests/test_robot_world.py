@@ -16,8 +16,8 @@ import pytest
 os.environ["CYCLONEDDS_URI"] = "file://" + str(importlib.resources.files("midca.robot")
                                                / "cyclonedds-loopback.xml")
 
-from midca.agent import Agent  # noqa: E402
-from midca.domain import Problem  # noqa: E402
+from midca.cycle.agent import Agent  # noqa: E402
+from midca.logic.domain import Problem  # noqa: E402
 from midca.robot import transport as t  # noqa: E402
 from midca.robot import world as robot_world  # noqa: E402
 from midca.robot.world import RobotLost, RobotWorld, parse_feedback, parse_view  # noqa: E402

@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from midca.domain import Domain, domains_root
+from midca.logic.domain import Domain, domains_root
 from midca.shell import ExplainShell, split_atoms
 
 from conftest import MIDCA, edit, line_of

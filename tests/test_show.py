@@ -1,7 +1,7 @@
 """States drawn as towers."""
 from __future__ import annotations
 
-from midca.domain import Problem, domains_root
+from midca.logic.domain import Problem, domains_root
 from midca.show import draw_towers, side_by_side
 
 
@@ -26,7 +26,7 @@ def test_before_and_after_stand_side_by_side():
 
 
 def test_a_domain_without_towers_draws_nothing(domain_copy):
-    from midca.domain import Domain
+    from midca.logic.domain import Domain
     folder = domain_copy("blocksworld")
     text = (folder / "domain.pl").read_text()
     (folder / "domain.pl").write_text(text[:text.index("% --- display")])
