@@ -14,12 +14,8 @@ import time
 from pathlib import Path
 
 from midca import __version__
-from midca.errors import KbError, shown_path
+from midca.errors import KbError, MidcaError, UsageError, shown_path
 from midca.prolog import PrologUnavailable
-
-
-class UsageError(Exception):
-    """Bad usage: exit code 2."""
 
 
 def _examples(*lines: str) -> str:
@@ -263,13 +259,12 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return COMMANDS[args.verb](args)
-    except UsageError as e:
+    except KbError as e:               # its findings name the file and line
+        print(e, file=sys.stderr)
+        return e.exit_code
+    except MidcaError as e:
         print(f"midca {args.verb}: {e}", file=sys.stderr)
-        return 2
-    except KbError as e:
-        for f in e.findings:
-            print(str(f).lstrip(": "), file=sys.stderr)
-        return 2 if _is_usage(e) else 1
+        return e.exit_code
     except PrologUnavailable as e:
         print(f"midca: {e}", file=sys.stderr)
         return 1
@@ -285,10 +280,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f"midca {args.verb}: internal error: {e.__class__.__name__}: {e} "
               "(set MIDCA_DEBUG=1 for the traceback)", file=sys.stderr)
         return 1
-
-
-def _is_usage(e: KbError) -> bool:
-    return any(f.message.startswith(("unknown domain", "unknown planner")) for f in e.findings)
 
 
 # --- verbs ------------------------------------------------------------------

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Iterable
 
 from midca import asp, prolog
-from midca.errors import Finding, KbError
+from midca.errors import Finding, KbError, UnknownDomain
 
 State = frozenset  # of atom texts, e.g. frozenset({"on(a,b)", "handempty"})
 
@@ -42,8 +42,8 @@ def resolve_domain(spec: str | os.PathLike) -> Path:
     shipped = domains_root() / str(spec)
     if shipped.is_dir():
         return shipped
-    raise KbError(f"unknown domain {str(spec)!r}: not a folder, and not one of "
-                  f"{', '.join(known_domains())}")
+    raise UnknownDomain(f"unknown domain {str(spec)!r}: not a folder, and not one of "
+                        f"{', '.join(known_domains())}")
 
 
 def joined(state: Iterable[str]) -> str:

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from typing import Iterable
 
 from midca.domain import Domain, Transition
-from midca.errors import KbError
+from midca.errors import UnknownPlanner
 
 PLANNERS = ("htn", "asp")
 
@@ -68,7 +68,7 @@ def plan(domain: Domain, state: Iterable[str], goal_or_tasks: Iterable[str] | Ta
          limits: Limits = Limits(), planner: str = "htn") -> Plan | Impasse:
     """Plan for a goal (atoms, `not(Atom)` allowed) or for `Tasks`, from `state`."""
     if planner not in PLANNERS:
-        raise KbError(f"unknown planner {planner!r}; known: {', '.join(PLANNERS)}")
+        raise UnknownPlanner(f"unknown planner {planner!r}; known: {', '.join(PLANNERS)}")
     started = time.perf_counter()
     if planner == "htn":
         from midca.planners import htn

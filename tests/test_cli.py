@@ -70,6 +70,19 @@ def test_bad_usage_exits_2_and_says_what_is_known(tmp_path):
     assert r.returncode == 2 and "invalid choice: 'pddl'" in r.stderr
 
 
+def test_unknown_names_are_bad_usage_and_still_knowledge_base_errors(blocksworld):
+    from midca.domain import Domain
+    from midca.errors import KbError, UnknownDomain, UnknownPlanner
+    from midca.planners import plan
+    with pytest.raises(KbError) as e:
+        Domain.load("blockworld")
+    assert isinstance(e.value, UnknownDomain) and e.value.exit_code == 2
+    with pytest.raises(KbError) as e:
+        plan(blocksworld, ["ontable(a)", "clear(a)", "handempty"], ["ontable(a)"], planner="pddl")
+    assert isinstance(e.value, UnknownPlanner) and e.value.exit_code == 2
+    assert str(e.value) == "unknown planner 'pddl'; known: htn, asp"
+
+
 def test_bad_atom_in_a_problem_is_one_clear_line(tmp_path):
     problem = tmp_path / "p.pl"
     problem.write_text("init([ontable(a), handempty, flying(a)]).\ngoal([ontable(a)]).\n")
