@@ -134,9 +134,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _agent_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--domain", default="arsonist", help="the domain (default: arsonist)")
-    p.add_argument("--scenario", help="a scenario under kb/scenarios/ instead of a domain "
-                                      "(e.g. broken-planner)")
+    p.add_argument("--domain", "--scenario", dest="domain", metavar="NAME", default="arsonist",
+                   help="the domain: a name under kb/domains/ or kb/scenarios/ (such as "
+                        "broken-planner), or a folder (default: arsonist); --scenario is "
+                        "another name for this option")
     p.add_argument("--strategy", default="gda", choices=["exogenous", "statistical", "gda"],
                    help="how the agent formulates goals (default: gda)")
     p.add_argument("--fire-prob", type=float, default=0.3, help="fire probability a cycle (default 0.3)")
@@ -193,8 +194,8 @@ def _robot(args, node_seconds: float):
     log = tempfile.TemporaryFile("w+")
     if args.robot == "sim":
         _check_robot_sim_options(args)
-        from midca.agent import scenario_folder
-        world = scenario_folder(args.scenario or args.domain)
+        from midca.domain import resolve_domain
+        world = resolve_domain(args.domain)
         command = [sys.executable, "-m", "midca", "robot", "sim", "--domain", str(world),
                    "--seed", str(args.seed), "--max-seconds", str(node_seconds),
                    "--drop-prob", str(args.drop_prob), "--pose-noise", str(args.pose_noise),
@@ -230,12 +231,11 @@ def _agent(args, trace_out=None, robot=None):
     if args.cycles < 1:
         raise UsageError("--cycles must be at least 1")
     if robot is None:
-        return Agent.for_scenario(args.scenario or args.domain, args.strategy, args.fire_prob,
+        return Agent.for_scenario(args.domain, args.strategy, args.fire_prob,
                                   args.seed, not args.no_meta, trace_out, args.planner)
-    from midca.domain import Domain, Problem
-    from midca.agent import scenario_folder
+    from midca.domain import Domain, Problem, resolve_domain
     from midca.robot.world import RobotWorld
-    folder = scenario_folder(args.scenario or args.domain)
+    folder = resolve_domain(args.domain)
     domain = Domain.load(folder)
     bus, alive = robot
     world = RobotWorld(domain, Problem.load(folder / "problems" / "start.pl").init, bus)
@@ -302,7 +302,7 @@ def cmd_run(args) -> int:
     if args.json:
         print(json.dumps(summary))
         return 0
-    print(f"{args.scenario or args.domain}: {summary['cycles']} cycles, strategy {summary['strategy']}, "
+    print(f"{args.domain}: {summary['cycles']} cycles, strategy {summary['strategy']}, "
           f"fire probability {args.fire_prob:g}, seed {args.seed}, "
           f"meta level {'on' if summary['meta'] else 'off'}")
     print(f"score {summary['score']}   towers {summary['towers']}   fires {summary['fires']}   "

@@ -27,23 +27,31 @@ def domains_root() -> Path:
 META = "meta"   # the meta level's knowledge: kb/meta/, loaded like a domain
 
 
+def shipped_domains() -> dict[str, Path]:
+    """The domain folders that ship with midca, by name: the domains under kb/domains/,
+    the scenarios under kb/scenarios/ (domains set up to show one behaviour, such as
+    broken-planner) and `meta`, the meta level's knowledge in kb/meta/."""
+    kb = domains_root().parent
+    found = {p.name: p for root in (kb / "domains", kb / "scenarios") if root.is_dir()
+             for p in root.iterdir() if p.is_dir() and not p.name.startswith(("_", "."))}
+    return {**found, META: kb / META}
+
+
 def known_domains() -> list[str]:
-    return sorted(p.name for p in domains_root().iterdir()
-                  if p.is_dir() and not p.name.startswith(("_", "."))) + [META]
+    return sorted(shipped_domains())
 
 
 def resolve_domain(spec: str | os.PathLike) -> Path:
-    """A domain folder from a name under kb/domains/ (or `meta`, for kb/meta/) or a path."""
+    """A domain folder from a path, or from the name of a domain, scenario or `meta` that
+    ships with midca: the one resolver of `--domain` (and of its other name `--scenario`)."""
     path = Path(spec)
     if path.is_dir():
         return path.resolve()
-    if str(spec) == META:
-        return domains_root().parent / META
-    shipped = domains_root() / str(spec)
-    if shipped.is_dir():
-        return shipped
+    shipped = shipped_domains()
+    if str(spec) in shipped:
+        return shipped[str(spec)]
     raise UnknownDomain(f"unknown domain {str(spec)!r}: not a folder, and not one of "
-                        f"{', '.join(known_domains())}")
+                        f"{', '.join(sorted(shipped))}")
 
 
 def joined(state: Iterable[str]) -> str:

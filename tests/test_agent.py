@@ -135,6 +135,14 @@ def test_run_default_prints_a_summary_and_writes_a_trace(tmp_path):
     assert again.returncode == 2 and "exists" in again.stderr
 
 
+def test_scenario_is_another_name_for_domain(tmp_path):
+    runs = [midca("run", option, "broken-planner", "--cycles", "12", "--fire-prob", "0", "--json", cwd=tmp_path)
+            for option in ("--scenario", "--domain")]
+    assert [r.returncode for r in runs] == [0, 0], runs[0].stderr
+    assert json.loads(runs[0].stdout) == json.loads(runs[1].stdout)
+    assert json.loads(runs[0].stdout)["meta_actions"]          # the scenario's own behaviour
+
+
 def test_run_bad_options_are_one_line(tmp_path):
     r = midca("run", "--fire-prob", "2", cwd=tmp_path)
     assert r.returncode == 2 and r.stderr.strip() == "midca run: --fire-prob must be between 0 and 1"

@@ -62,7 +62,7 @@ def test_plan_impasse_exits_1_with_the_reason(tmp_path):
 def test_bad_usage_exits_2_and_says_what_is_known(tmp_path):
     r = midca("plan", "blockworld", SUSSMAN, cwd=tmp_path)
     assert r.returncode == 2
-    assert r.stderr.strip() == "unknown domain 'blockworld': not a folder, and not one of arsonist, blocksworld, meta"
+    assert r.stderr.strip() == "unknown domain 'blockworld': not a folder, and not one of arsonist, blocksworld, broken-planner, meta"
     assert "Traceback" not in r.stderr
     r = midca("plan", "blocksworld", "nosuch.pl", cwd=tmp_path)
     assert r.returncode == 2 and "no such problem file: nosuch.pl" in r.stderr
