@@ -65,10 +65,11 @@ def build_parser() -> argparse.ArgumentParser:
                  ["midca robot sim", "midca robot sim --gui --model full",
                   "midca robot sim --fail-skill grasp --pose-noise 0.003 --max-seconds 120"])
     robot.add_argument("what", choices=["sim"], help="sim: the simulated Baxter in PyBullet")
+    from midca.robot import launch
     robot.add_argument("--domain", default="arsonist", help="whose start state to lay out (default: arsonist)")
     robot.add_argument("--seed", type=int, default=0, help="for the layout and the faults (default 0)")
     robot.add_argument("--max-seconds", type=float, default=600.0, help="wall time to run (default 600)")
-    _robot_sim_options(robot, "")
+    launch.add_arguments(robot)
 
     exp = verb("experiment", "run an experiment of the paper: `fire` is Figure 4, score against "
                              "fire probability (0 to 0.9) for each strategy",
@@ -134,6 +135,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _agent_options(p: argparse.ArgumentParser) -> None:
+    from midca.robot import launch
     p.add_argument("--domain", "--scenario", dest="domain", metavar="NAME", default="arsonist",
                    help="the domain: a name under kb/domains/ or kb/scenarios/ (such as "
                         "broken-planner), or a folder (default: arsonist); --scenario is "
@@ -148,80 +150,20 @@ def _agent_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--robot", choices=["sim", "ros"],
                    help="act through a robot node: sim starts `midca robot sim` (and stops it), "
                         "ros connects to one already running")
-    _robot_sim_options(p, "with --robot sim: ")
+    launch.add_arguments(p, "with --robot sim: ")
 
 
-def _robot_sim_options(p: argparse.ArgumentParser, when: str) -> None:
-    """The simulated robot's options, for `midca robot sim` and for `--robot sim`."""
-    from midca.robot.models import NAMES
-    p.add_argument("--model", choices=NAMES, default="simple",
-                   help=f"{when}the Baxter model: simple (primitive shapes, the default) or full "
-                        "(meshes; needs the optional package example-robot-data)")
-    p.add_argument("--gui", action="store_true", help=f"{when}show the simulation in a window")
-    p.add_argument("--pose-noise", type=float, default=0.0, metavar="METRES",
-                   help=f"{when}standard deviation of the noise on the object poses the robot "
-                        "reports (default 0)")
-    p.add_argument("--drop-prob", type=float, default=0.0,
-                   help=f"{when}probability that the robot drops a picked block (default 0)")
-    p.add_argument("--fail-skill", help=f"{when}a skill the robot always fails (fault injection)")
-
-
-def _check_robot_sim_options(args) -> None:
-    """Refuse, in one line and before any process starts, what the robot could not do."""
-    if not 0 <= args.drop_prob <= 1:
-        raise UsageError("--drop-prob must be between 0 and 1")
-    if not 0 <= args.pose_noise <= 0.05:
-        raise UsageError("--pose-noise must be between 0 and 0.05 (metres)")
-    from midca.robot.node import SKILLS
-    if args.fail_skill is not None and args.fail_skill not in SKILLS:
-        raise UsageError(f"unknown skill {args.fail_skill!r} for --fail-skill; known: {', '.join(SKILLS)}")
-    _robot_model_ready(args.model, args.gui)
-
-
-@contextlib.contextmanager
 def _robot(args, node_seconds: float):
-    """(bus, alive): a bus to the robot node, and whether the node's process (started here
-    for --robot sim) still runs; the node stops on exit.
-
-    The node lives at most `node_seconds`.  When the connection is lost because the node
-    exited, the error says so, with the last line the node wrote on its standard error.
-    """
-    import subprocess
-    import tempfile
-    from midca.robot import transport
-    from midca.robot.world import RobotLost
-    child = None
-    log = tempfile.TemporaryFile("w+")
-    if args.robot == "sim":
-        _check_robot_sim_options(args)
-        from midca.domain import resolve_domain
-        world = resolve_domain(args.domain)
-        command = [sys.executable, "-m", "midca", "robot", "sim", "--domain", str(world),
-                   "--seed", str(args.seed), "--max-seconds", str(node_seconds),
-                   "--drop-prob", str(args.drop_prob), "--pose-noise", str(args.pose_noise),
-                   "--model", args.model] + (["--gui"] if args.gui else [])
-        if args.fail_skill:
-            command += ["--fail-skill", args.fail_skill]
-        child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=log)
-    try:
-        with transport.Bus() as bus:
-            try:
-                yield bus, (lambda: child is None or child.poll() is None)
-            except RobotLost as e:
-                if child is None or child.poll() is None:
-                    raise
-                log.seek(0)
-                said = [line for line in log.read().splitlines() if line.strip()][-1:]
-                raise RobotLost(f"{e} (the robot node exited with code {child.returncode}"
-                                + (f": {said[0]}" if said else "") + ")") from None
-    finally:
-        if child is not None:
-            child.terminate()
-            try:
-                child.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                child.kill()
-        log.close()
+    """With --robot, the (bus, alive) context of the robot node, which lives at most
+    `node_seconds` when it is started here."""
+    from midca.domain import resolve_domain
+    from midca.robot.launch import NodeOptions, connect
+    if args.robot == "ros":
+        return connect()
+    options = NodeOptions.from_args(args, domain=str(resolve_domain(args.domain)),
+                                    max_seconds=node_seconds)
+    options.check()
+    return connect(options)
 
 
 def _agent(args, trace_out=None, robot=None):
@@ -336,58 +278,29 @@ def cmd_console(args) -> int:
 
 
 def cmd_trace(args) -> int:
-    path = Path(args.file)
-    if not path.is_file():
-        raise UsageError(f"no such trace file: {path}")
-    records = []
-    for n, line in enumerate(path.read_text().splitlines(), 1):
-        try:
-            records.append(json.loads(line))
-        except json.JSONDecodeError:
-            raise UsageError(f"{path}:{n}: not a trace record (JSON lines written by midca run --trace)")
+    from midca.trace import Trace
+    records = Trace.read(args.file).records
     chosen = [r for r in records
-              if (args.cycle is None or r["cycle"] == args.cycle)
-              and (args.phase is None or r["phase"] == args.phase)
-              and (args.level is None or r["level"] == args.level)]
+              if (args.cycle is None or r.cycle == args.cycle)
+              and (args.phase is None or r.phase == args.phase)
+              and (args.level is None or r.level == args.level)]
     if args.cycle is None and args.phase is None and args.level is None:
         from collections import Counter
-        cycles = {r["cycle"] for r in records}
-        print(f"{path}: {len(records)} records, cycles {min(cycles, default=0)}-{max(cycles, default=0)}")
-        for (level, phase), n in sorted(Counter((r["level"], r["phase"]) for r in records).items()):
+        cycles = {r.cycle for r in records}
+        print(f"{args.file}: {len(records)} records, cycles {min(cycles, default=0)}-{max(cycles, default=0)}")
+        for (level, phase), n in sorted(Counter((r.level, r.phase) for r in records).items()):
             print(f"  {level:<7} {phase:<10} {n:>6}")
         return 0
     for r in chosen:
-        print(f"#{r['index']} cycle {r['cycle']} {r['level']} {r['phase']}: {json.dumps(r['outputs'])}")
+        print(f"#{r.index} cycle {r.cycle} {r.level} {r.phase}: {json.dumps(r.outputs)}")
     return 0 if chosen else 1
 
 
-def _robot_model_ready(model: str, gui: bool) -> None:
-    """Say now, in one line, why the robot cannot start (rather than from a child process)."""
-    from midca.robot import host, models
-    try:
-        if model == "full":
-            models.full()
-        if gui:
-            host.check_display()
-    except (models.ModelUnavailable, host.GuiUnavailable) as e:
-        raise UsageError(str(e)) from None
-
-
 def cmd_robot(args) -> int:
-    from midca.domain import Domain, Problem, resolve_domain
-    _check_robot_sim_options(args)
-    domain = Domain.load(args.domain)
-    start = Problem.load(resolve_domain(args.domain) / "problems" / "start.pl").init
-    from midca.robot import node
-    try:
-        pieces = node.domain_pieces(domain, start)
-    except ValueError as e:
-        raise UsageError(str(e)) from None
-    try:
-        return node.main(pieces, args.seed, args.max_seconds, args.drop_prob, args.fail_skill,
-                         args.model, args.gui, args.pose_noise)
-    except ValueError as e:                   # a piece the simulation cannot lay out
-        raise UsageError(f"domain {domain.name}: {e}") from None
+    from midca.robot import launch
+    options = launch.NodeOptions.from_args(args)
+    options.check()
+    return launch.run_node(options)
 
 
 def cmd_experiment(args) -> int:
@@ -512,24 +425,10 @@ def cmd_explain(args) -> int:
     return 0 if result else 1
 
 
-LEARNED_HEADER = "% Written by `midca learn`"
-
-
 def cmd_learn(args) -> int:
-    from midca import prolog
     from midca.domain import resolve_domain
-    folder = resolve_domain(args.domain)
-    examples = sorted(str(p) for p in (folder / "examples").glob("*.pl"))
-    if not examples:
-        raise UsageError(f"{folder}/examples/ holds no example files (*.pl)")
-    out = folder / "learned.pl"
-    if out.exists() and not out.read_text().startswith(LEARNED_HEADER):
-        raise UsageError(f"{out} was not written by midca learn; not overwriting it")
-    rules = prolog.once("learn_goal_rules(Fs, R)", Fs=examples)["R"]
-    names = ", ".join(Path(e).name for e in examples)
-    out.write_text(f"{LEARNED_HEADER} from {names}; edits are lost when it runs again.\n"
-                   "% learned_goal(Goal): in this state, formulate Goal (the statistical strategy).\n\n"
-                   + "".join(f"{r}\n" for r in rules))
+    from midca.learn import write_rules
+    out, rules = write_rules(resolve_domain(args.domain))
     for r in rules:
         print(r)
     print(f"wrote {shown_path(str(out))}: {len(rules)} rule{'s' * (len(rules) != 1)}", file=sys.stderr)

@@ -7,8 +7,11 @@ from __future__ import annotations
 
 import json
 from collections import deque
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
 from typing import IO, Any
+
+from midca.errors import UsageError
 
 
 @dataclass
@@ -51,3 +54,33 @@ class Trace:
 
     def tail(self, n: int) -> list[Record]:
         return list(self.records)[-n:]
+
+    @classmethod
+    def read(cls, path: str | Path) -> "Trace":
+        """The whole trace a run wrote to `path` (`midca run --trace`), unbounded.
+
+        A file that is not there, or a line that is no record, is a UsageError that
+        names the file and the line."""
+        path = Path(path)
+        if not path.is_file():
+            raise UsageError(f"no such trace file: {path}")
+        trace = cls(bound=None)
+        for n, line in enumerate(path.read_text().splitlines(), 1):
+            record = _record(line)
+            if record is None:
+                raise UsageError(f"{path}:{n}: not a trace record "
+                                 "(JSON lines written by midca run --trace)")
+            trace.records.append(record)
+        trace.count = len(trace.records)
+        return trace
+
+
+def _record(line: str) -> Record | None:
+    """The record a line of a trace file holds, or None when it holds none."""
+    try:
+        r = json.loads(line)
+    except json.JSONDecodeError:
+        return None
+    if not isinstance(r, dict) or set(r) != {f.name for f in fields(Record)}:
+        return None
+    return Record(**r)

@@ -73,7 +73,11 @@ def test_trace_command_summarises_and_filters(tmp_path):
     assert plans.stdout.count("\n") == 1 and '"plan": ["unstack(d,b)"' in plans.stdout
     none = midca("trace", "t.jsonl", "--cycle", "99", cwd=tmp_path)
     assert none.returncode == 1 and none.stdout == ""
+    first = (tmp_path / "t.jsonl").read_text().splitlines()[0]
     bad = tmp_path / "bad.jsonl"
-    bad.write_text("{}\nnot json\n")
+    bad.write_text(f"{first}\nnot json\n")
     r = midca("trace", str(bad), cwd=tmp_path)
     assert r.returncode == 2 and "bad.jsonl:2: not a trace record" in r.stderr
+    bad.write_text("{}\n")                          # JSON, but no record
+    r = midca("trace", str(bad), cwd=tmp_path)
+    assert r.returncode == 2 and "bad.jsonl:1: not a trace record" in r.stderr

@@ -1,0 +1,152 @@
+"""Starting the simulated robot node: its options once, and the child process that runs it.
+
+`midca robot sim` runs the node in its own process (`run_node`); `midca run|console
+--robot sim` starts that same command as a child process, from the same options, and
+stops it on exit (`connect`):
+
+    options = NodeOptions(domain="arsonist", seed=3, drop_prob=0.2)
+    with connect(options) as (bus, alive):
+        ...                                      # RobotWorld(domain, start, bus)
+
+An option is a field of `NodeOptions` and a line of `add_arguments`; the child's argv
+(`to_argv`) and the arguments of `midca.robot.node.main` (`node_arguments`) follow from
+the fields.
+"""
+from __future__ import annotations
+
+import argparse
+import contextlib
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass, fields
+
+from midca.errors import UsageError
+
+
+@dataclass(frozen=True)
+class NodeOptions:
+    """What the simulated robot node is started with."""
+    domain: str = "arsonist"       # a domain name or folder: whose start state is laid out
+    seed: int = 0                  # for the layout and the faults
+    max_seconds: float = 600.0     # the node stops by itself after this wall time
+    model: str = "simple"
+    gui: bool = False
+    pose_noise: float = 0.0        # metres
+    drop_prob: float = 0.0
+    fail_skill: str | None = None
+
+    @classmethod
+    def from_args(cls, args: argparse.Namespace, **given) -> "NodeOptions":
+        """The options parsed into `args` (those it has), with `given` ones over them."""
+        parsed = {f.name: getattr(args, f.name) for f in fields(cls) if hasattr(args, f.name)}
+        return cls(**{**parsed, **given})
+
+    def check(self) -> None:
+        """Refuse, in one line and before any process starts, what the robot could not do."""
+        if not 0 <= self.drop_prob <= 1:
+            raise UsageError("--drop-prob must be between 0 and 1")
+        if not 0 <= self.pose_noise <= 0.05:
+            raise UsageError("--pose-noise must be between 0 and 0.05 (metres)")
+        from midca.robot.node import SKILLS
+        if self.fail_skill is not None and self.fail_skill not in SKILLS:
+            raise UsageError(f"unknown skill {self.fail_skill!r} for --fail-skill; "
+                             f"known: {', '.join(SKILLS)}")
+        from midca.robot import host, models
+        try:
+            if self.model == "full":
+                models.full()
+            if self.gui:
+                host.check_display()
+        except (models.ModelUnavailable, host.GuiUnavailable) as e:
+            raise UsageError(str(e)) from None
+
+    def to_argv(self) -> list[str]:
+        """The arguments of `midca` that start the node with these options."""
+        argv = ["robot", "sim"]
+        for f in fields(self):
+            value, flag = getattr(self, f.name), "--" + f.name.replace("_", "-")
+            if isinstance(value, bool):
+                argv += [flag] if value else []
+            elif value is not None:
+                argv += [flag, str(value)]
+        return argv
+
+    def node_arguments(self) -> dict:
+        """The keyword arguments of `midca.robot.node.main`: all but the domain, which
+        gives the node its pieces."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "domain"}
+
+
+def add_arguments(p: argparse.ArgumentParser, when: str = "") -> None:
+    """The node's own options, for `midca robot sim` and (`when` says so) for `--robot sim`."""
+    from midca.robot.models import NAMES
+    default = NodeOptions()
+    p.add_argument("--model", choices=NAMES, default=default.model,
+                   help=f"{when}the Baxter model: simple (primitive shapes, the default) or full "
+                        "(meshes; needs the optional package example-robot-data)")
+    p.add_argument("--gui", action="store_true", help=f"{when}show the simulation in a window")
+    p.add_argument("--pose-noise", type=float, default=default.pose_noise, metavar="METRES",
+                   help=f"{when}standard deviation of the noise on the object poses the robot "
+                        "reports (default 0)")
+    p.add_argument("--drop-prob", type=float, default=default.drop_prob,
+                   help=f"{when}probability that the robot drops a picked block (default 0)")
+    p.add_argument("--fail-skill", help=f"{when}a skill the robot always fails (fault injection)")
+
+
+def run_node(options: NodeOptions) -> int:
+    """Run the node in this process over the domain's start state, until its time is up."""
+    from midca.domain import Domain, Problem, resolve_domain
+    from midca.robot import node
+    domain = Domain.load(options.domain)
+    start = Problem.load(resolve_domain(options.domain) / "problems" / "start.pl").init
+    try:
+        pieces = node.domain_pieces(domain, start)
+    except ValueError as e:                  # the domain cannot say what to lay out
+        raise UsageError(str(e)) from None
+    try:
+        return node.main(pieces, **options.node_arguments())
+    except ValueError as e:                  # a piece the simulation cannot lay out
+        raise UsageError(f"domain {domain.name}: {e}") from None
+
+
+@contextlib.contextmanager
+def connect(options: NodeOptions | None = None):
+    """(bus, alive): a bus to the robot node, and whether the node still runs.
+
+    With `options`, the node is started here as `midca robot sim` and stopped on exit;
+    without, it is one already running.  When the connection is lost because the node
+    exited, the RobotLost error says so, with the last line the node wrote on its
+    standard error.
+    """
+    from midca.robot import transport
+    from midca.robot.world import RobotLost
+    child = None
+    with tempfile.TemporaryFile("w+") as log:
+        if options is not None:
+            child = subprocess.Popen([sys.executable, "-m", "midca", *options.to_argv()],
+                                     stdout=subprocess.DEVNULL, stderr=log)
+        try:
+            with transport.Bus() as bus:
+                try:
+                    yield bus, (lambda: child is None or child.poll() is None)
+                except RobotLost as e:
+                    if child is None or child.poll() is None:
+                        raise
+                    log.seek(0)
+                    said = [line for line in log.read().splitlines() if line.strip()][-1:]
+                    raise RobotLost(f"{e} (the robot node exited with code {child.returncode}"
+                                    + (f": {said[0]}" if said else "") + ")") from None
+        finally:
+            if child is not None:
+                _stop(child)
+
+
+def _stop(child: subprocess.Popen, seconds: float = 10) -> None:
+    child.terminate()
+    try:
+        child.wait(timeout=seconds)
+    except subprocess.TimeoutExpired:
+        child.kill()
+        child.wait()
+
