@@ -267,7 +267,7 @@ CONSOLE_NODE_SECONDS = 3600      # a console on the robot may sit idle; the node
 
 
 def cmd_console(args) -> int:
-    from midca.console import Console
+    from midca.ui.console import Console
     from midca.robot.world import RobotLost
     try:
         with (_robot(args, CONSOLE_NODE_SECONDS) if args.robot else contextlib.nullcontext()) as robot:
@@ -377,7 +377,7 @@ def cmd_plan(args) -> int:
 
 def _draw(domain, before, after, most: int = 40) -> None:
     """Draw the state before and after as towers, when the domain can and the world is small."""
-    from midca.show import draw_towers, side_by_side
+    from midca.ui.show import draw_towers, side_by_side
     first, last = domain.towers(before), domain.towers(after)
     if first is None or last is None or sum(map(len, first)) > most:
         return
@@ -413,7 +413,7 @@ def cmd_explain(args) -> int:
     if bad:
         raise UsageError("\n".join(bad))
     if args.interactive:
-        from midca.shell import ExplainShell
+        from midca.ui.shell import ExplainShell
         return ExplainShell(domain, state, args.expect, args.observe, history).run()
     if not args.observe and not history:
         raise UsageError("nothing to explain: give --observe ATOM ... (or --history FILE, or -i)")

@@ -6,7 +6,7 @@ import json
 import pytest
 
 from midca.agent import Agent
-from midca.console import Console
+from midca.ui.console import Console
 
 from conftest import midca
 
@@ -56,6 +56,16 @@ def test_meta_switch_and_bad_commands(console):
     assert console.handle("skip -1") == "skip N: N must be at least 1"
     assert console.handle("memory stat").startswith("unknown memory key 'stat'; known: actions,")
     assert console.handle("quit") is None
+
+
+def test_help_comes_from_the_commands_docstrings(console):
+    listing = console.handle("help").splitlines()
+    assert listing[0] == "commands (Enter alone runs the next phase):"
+    named = [line.split()[0] for line in listing[1:]]
+    assert named == ["skip", "show", "memory", "trace", "goals", "change", "meta", "explain", "help", "quit"]
+    assert console.handle("help skip") == "skip [N]: run N whole cycles (default 1)."
+    assert console.handle("help skp") == "unknown command 'skp'; type help for the commands"
+    assert console.handle("exit") is None and console.handle("q") is None
 
 
 def test_console_through_the_command(tmp_path):

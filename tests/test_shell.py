@@ -10,7 +10,7 @@ import time
 import pytest
 
 from midca.domain import Domain, domains_root
-from midca.shell import ExplainShell, split_atoms
+from midca.ui.shell import ExplainShell, split_atoms
 
 from conftest import MIDCA, edit, line_of
 
@@ -92,8 +92,10 @@ def test_completion_offers_commands_predicates_and_objects(shell):
     shell.handle(f"load {START}")
     words = shell.words()
     assert {"explain", "observe", "onfire", "clear", "arsonist", "cellar", "d"} <= set(words)
-    assert [shell.complete("obs", i) for i in range(2)] == ["observe", None]
-    assert shell.complete("cel", 0) == "cellar"
+    # cmd.Cmd completes the first word of a line as a command (with its space), any later
+    # word from words().
+    assert shell.completenames("obs", "obs", 0, 3) == ["observe "]
+    assert shell.completedefault("cel", "observe not(cel", 12, 15) == ["cellar"]
 
 
 def test_split_atoms_keeps_arguments_together():

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from midca.domain import Problem, domains_root
-from midca.show import draw_towers, side_by_side
+from midca.ui.show import draw_towers, side_by_side
 
 
 def test_the_start_state_is_drawn_as_its_towers(arsonist):

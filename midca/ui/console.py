@@ -1,54 +1,39 @@
 """`midca console`: step the agent a phase at a time and look into it.
 
-Like the explanation shell, every command is a method `do_<name>(args) -> text`,
-so a test drives the console line by line as a person does.
+A line session (`midca.ui.session`), like the explanation shell: every command is a
+method `do_<name>(arg) -> text`, so a test drives the console line by line as a
+person does.  An empty line runs the next phase.
 """
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 from midca.agent import Agent
-from midca.repl import dispatch, serve
-from midca.shell import split_atoms
-from midca.show import draw_towers
 from midca.trace import plain
-
-HELP = """\
-commands:
-  (Enter)            run the next phase
-  skip N             run N whole cycles (default 1)
-  show               the world, drawn as towers, and what the agent believes
-  memory [KEY]       the agent's memory, or one key of it
-  trace [N]          the last N trace records (default 10)
-  goals [--dot FILE] the goal graph as text, or for Graphviz
-  change +ATOM -ATOM change the world (add or remove atoms)
-  meta on|off        switch the meta level
-  explain            why the agent formulated its latest goal
-  help, quit"""
+from midca.ui.session import Session, split_atoms
+from midca.ui.show import draw_towers
 
 
-class Console:
-    def __init__(self, agent: Agent):
+class Console(Session):
+    """An agent stepped by hand, with commands to look at and change what it works on."""
+    banner = "midca console: Enter runs the next phase; type help for the commands"
+    doc_header = "commands (Enter alone runs the next phase):"
+
+    def __init__(self, agent: Agent, stdin=None, stdout=None):
+        super().__init__(stdin=stdin, stdout=stdout)
         self.agent = agent
 
-    def handle(self, line: str) -> str | None:
-        line = line.strip()
-        if not line:
-            name, outputs = self.agent.step()
-            return f"cycle {self.agent.cycle} {name}: {json.dumps(plain(outputs))}"
-        return dispatch(self, line)
+    def prompt_text(self) -> str:
+        return f"[cycle {self.agent.cycle}] "
 
-    def run(self, stdin=sys.stdin, stdout=sys.stdout) -> int:
-        return serve(self.handle, lambda: f"[cycle {self.agent.cycle}] ",
-                     "midca console: Enter runs the next phase; type help for the commands",
-                     stdin=stdin, stdout=stdout)
-
-    def do_help(self, _):
-        return HELP
+    def emptyline(self) -> str:
+        """(Enter): run the next phase."""
+        name, outputs = self.agent.step()
+        return f"cycle {self.agent.cycle} {name}: {json.dumps(plain(outputs))}"
 
     def do_skip(self, args):
+        """skip [N]: run N whole cycles (default 1)."""
         try:
             n = int(args or 1)
         except ValueError:
@@ -61,6 +46,7 @@ class Console:
         return f"cycle {self.agent.cycle}: score {s['score']}, towers {s['towers']}, fires {s['fires']}"
 
     def do_show(self, _):
+        """show: the world, drawn as towers, and what the agent believes."""
         world = sorted(self.agent.world.observe())
         towers = self.agent.domain.towers(world)
         lines = draw_towers(towers) if towers is not None else []
@@ -69,6 +55,7 @@ class Console:
         return "\n".join(lines)
 
     def do_memory(self, args):
+        """memory [KEY]: the agent's memory, or one key of it."""
         memory = self.agent.memory
         if args:
             if args not in memory.keys:
@@ -79,6 +66,7 @@ class Console:
                          for k in sorted(memory.keys))
 
     def do_trace(self, args):
+        """trace [N]: the last N trace records (default 10)."""
         try:
             n = int(args or 10)
         except ValueError:
@@ -87,6 +75,7 @@ class Console:
                          for r in self.agent.trace.tail(n)) or "(no trace yet)"
 
     def do_goals(self, args):
+        """goals [--dot FILE]: the pending goals as text, or the goal graph for Graphviz."""
         graph = self.agent.memory.get("goals")
         if args.startswith("--dot"):
             path = args[len("--dot"):].strip()
@@ -99,6 +88,7 @@ class Console:
         return "\n".join(lines) or "no pending goals"
 
     def do_change(self, args):
+        """change +ATOM -ATOM ...: change the world (add or remove atoms)."""
         atoms = split_atoms(args)
         if not atoms or any(a[0] not in "+-" or len(a) < 2 for a in atoms):
             return "change +ATOM -ATOM ...: each atom with + (add) or - (remove)"
@@ -110,12 +100,14 @@ class Console:
         return f"changed the world: {' '.join(atoms)}"
 
     def do_meta(self, args):
+        """meta on|off: switch the meta level."""
         if args not in ("on", "off"):
             return "meta on|off"
         self.agent.metalevel.enabled = args == "on"
         return f"meta level {args}"
 
     def do_explain(self, _):
+        """explain: why the agent formulated its latest goal."""
         log = [g for g in self.agent.memory.get("goals").log if g["op"] == "formulate"]
         if not log:
             return "no goal formulated yet"
