@@ -82,14 +82,3 @@ def plot(cells: dict, path: Path, cycles: int) -> None:
     fig.savefig(path)
     plt.close(fig)
 
-
-def format_table(cells: dict) -> list[str]:
-    ps = sorted({p for _, p in cells})
-    lines = [f"{'strategy':<12}" + "".join(f"{p:>11g}" for p in ps)]
-    for strategy in STRATEGIES:
-        row = ""
-        for p in ps:
-            c = cells.get((strategy, p))
-            row += f"{c[0]:>6.1f}±{c[1]:<4.1f}" if c else " " * 11
-        lines.append(f"{strategy:<12}{row}")
-    return lines

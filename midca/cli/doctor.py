@@ -1,13 +1,34 @@
-"""`midca doctor`: is every part midca needs installed, and does it work?"""
+"""`midca doctor`: is every part midca needs installed, and does it work?
+
+Each part is imported or started here, one at a time, so that a missing part is
+reported with its fix rather than ending the command.
+"""
 from __future__ import annotations
 
+import argparse
 import importlib
 import importlib.metadata as metadata
 import sys
 
+from midca.cli import table
 from midca.robot.host import quiet
 
-SETUP = "run `make test` or scripts/setup.sh in the midca repository"
+HELP = "check that every part midca needs is installed and works"
+EXAMPLES = ["midca doctor"]
+SETUP = "run scripts/setup.sh in the midca repository"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """doctor takes no options."""
+
+
+def run(args: argparse.Namespace) -> int:
+    rows = report()
+    table.show(["part", "version"],
+               [[name, f"MISSING  {fix}" if fix else version] for name, version, fix in rows])
+    ok = not any(fix for _, _, fix in rows)
+    print("all required parts work" if ok else "some parts are missing: see above", file=sys.stderr)
+    return 0 if ok else 1
 
 
 def _version(dist: str) -> str:

@@ -1,0 +1,30 @@
+"""`midca robot sim`: the simulated Baxter as a ROS 2 node, in this process
+(`midca.robot.launch`; `midca run --robot sim` starts this verb as a child)."""
+from __future__ import annotations
+
+import argparse
+
+HELP = ("run the simulated Baxter as a ROS 2 node of its own (topics in robot/README.md); "
+        "it stops by itself after --max-seconds")
+EXAMPLES = ["midca robot sim", "midca robot sim --gui --model full",
+            "midca robot sim --fail-skill grasp --pose-noise 0.003 --max-seconds 120"]
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    from midca.robot import launch
+    default = launch.NodeOptions()
+    p.add_argument("what", choices=["sim"], help="sim: the simulated Baxter in PyBullet")
+    p.add_argument("--domain", default=default.domain,
+                   help=f"whose start state to lay out (default: {default.domain})")
+    p.add_argument("--seed", type=int, default=default.seed,
+                   help=f"for the layout and the faults (default {default.seed})")
+    p.add_argument("--max-seconds", type=float, default=default.max_seconds,
+                   help=f"wall time to run (default {default.max_seconds:g})")
+    launch.add_arguments(p)
+
+
+def run(args: argparse.Namespace) -> int:
+    from midca.robot import launch
+    options = launch.NodeOptions.from_args(args)
+    options.check()
+    return launch.run_node(options)

@@ -1,0 +1,122 @@
+"""`midca run`: run the agent for some cycles and print what it did.
+
+The agent's options live here, for `midca console` too; with `--robot` the agent acts
+through a robot node (`midca.robot.launch`).
+"""
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import sys
+from pathlib import Path
+
+from midca.errors import MidcaError, UsageError
+
+HELP = ("run the agent: the arsonist experiment of MIDCA 1.3 by default "
+        "(gda goals, fire probability 0.3, 75 cycles, seed 0)")
+EXAMPLES = ["midca run", "midca run --strategy exogenous --fire-prob 0.5 --seed 3 --json",
+            "midca run --scenario broken-planner", "midca run --trace run.jsonl"]
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_agent_arguments(p)
+    p.add_argument("--trace", metavar="FILE", help="write the trace as JSON lines to FILE")
+    p.add_argument("--force", action="store_true", help="overwrite the trace file")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+
+def run(args: argparse.Namespace) -> int:
+    check_agent_options(args)
+    trace_path = Path(args.trace) if args.trace else None
+    if trace_path and trace_path.exists() and not args.force:
+        raise UsageError(f"{trace_path} exists; not overwriting it (use --force)")
+    from midca.robot.world import RobotLost
+    agent = None
+    try:
+        with (trace_path.open("w") if trace_path else contextlib.nullcontext()) as out, \
+                robot_node(args, 60 + 10 * args.cycles) as robot:
+            agent = make_agent(args, out, robot)
+            summary = agent.run(args.cycles)
+    except RobotLost as e:
+        raise MidcaError(f"{e}" + (f"; stopped at cycle {agent.cycle}" if agent else "")
+                         + (f", trace saved in {trace_path}" if trace_path and agent else "")) from None
+    print(json.dumps(summary) if args.json else "\n".join(for_people(summary, args)))
+    if trace_path and not args.json:
+        print(f"trace: {trace_path} ({agent.trace.count} records)", file=sys.stderr)
+    return 0
+
+
+def for_people(summary: dict, args: argparse.Namespace) -> list[str]:
+    lines = [f"{args.domain}: {summary['cycles']} cycles, strategy {summary['strategy']}, "
+             f"fire probability {args.fire_prob:g}, seed {args.seed}, "
+             f"meta level {'on' if summary['meta'] else 'off'}",
+             f"score {summary['score']}   towers {summary['towers']}   fires {summary['fires']}   "
+             f"actions {summary['actions']}",
+             "goals:"]
+    lines += [f"  cycle {g['cycle']:>3}  {g['op']:<9} {', '.join(g['goal'])}   ({g['reason']})"
+              for g in summary["goals"]]
+    lines += ["meta actions:"] if summary["meta_actions"] else ["meta actions: none"]
+    lines += [f"  cycle {m['cycle']:>3}  {m['action']}   for {', '.join(m['for'])}"
+              for m in summary["meta_actions"]]
+    return lines
+
+
+# --- the agent, for run and console -------------------------------------------
+
+def add_agent_arguments(p: argparse.ArgumentParser) -> None:
+    from midca.robot import launch
+    p.add_argument("--domain", "--scenario", dest="domain", metavar="NAME", default="arsonist",
+                   help="the domain: a name under kb/domains/ or kb/scenarios/ (such as "
+                        "broken-planner), or a folder (default: arsonist); --scenario is "
+                        "another name for this option")
+    p.add_argument("--strategy", default="gda", choices=["exogenous", "statistical", "gda"],
+                   help="how the agent formulates goals (default: gda)")
+    p.add_argument("--fire-prob", type=float, default=0.3, help="fire probability a cycle (default 0.3)")
+    p.add_argument("--cycles", type=int, default=75, help="cycles to run (default 75)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--planner", choices=["htn", "asp"], default="htn", help="the planner to start with")
+    p.add_argument("--no-meta", action="store_true", help="run without the meta level")
+    p.add_argument("--robot", choices=["sim", "ros"],
+                   help="act through a robot node: sim starts `midca robot sim` (and stops it), "
+                        "ros connects to one already running")
+    launch.add_arguments(p, "with --robot sim: ")
+
+
+def check_agent_options(args: argparse.Namespace) -> None:
+    """Refuse bad options before anything starts (a robot node among them)."""
+    if not 0 <= args.fire_prob <= 1:
+        raise UsageError("--fire-prob must be between 0 and 1")
+    if args.cycles < 1:
+        raise UsageError("--cycles must be at least 1")
+
+
+def robot_node(args: argparse.Namespace, seconds: float):
+    """With --robot, a context giving (bus, alive) for the robot node, which lives at most
+    `seconds` when it is started here; without, a context giving None."""
+    if not args.robot:
+        return contextlib.nullcontext()
+    from midca.domain import resolve_domain
+    from midca.robot.launch import NodeOptions, connect
+    if args.robot == "ros":
+        return connect()
+    options = NodeOptions.from_args(args, domain=str(resolve_domain(args.domain)), max_seconds=seconds)
+    options.check()
+    return connect(options)
+
+
+def make_agent(args: argparse.Namespace, trace_out=None, robot=None):
+    """The agent the options describe, in the built-in world or (given `robot`, the
+    (bus, alive) of `robot_node`) in the robot's."""
+    from midca.agent import Agent
+    if robot is None:
+        return Agent.for_scenario(args.domain, args.strategy, args.fire_prob,
+                                  args.seed, not args.no_meta, trace_out, args.planner)
+    from midca.domain import Domain, Problem, resolve_domain
+    from midca.robot.world import RobotWorld
+    folder = resolve_domain(args.domain)
+    domain = Domain.load(folder)
+    bus, alive = robot
+    world = RobotWorld(domain, Problem.load(folder / "problems" / "start.pl").init, bus)
+    world.wait_ready(alive=alive)
+    return Agent(domain, world, args.strategy, not args.no_meta, args.planner, trace_out)
