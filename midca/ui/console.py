@@ -28,7 +28,7 @@ class Console(Session):
         return f"[cycle {self.agent.cycle}] "
 
     def emptyline(self) -> str:
-        """(Enter): run the next phase."""
+        """An empty line (Enter) runs the next phase and answers with its outputs."""
         name, outputs = self.agent.step()
         return f"cycle {self.agent.cycle} {name}: {json.dumps(plain(outputs))}"
 
