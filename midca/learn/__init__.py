@@ -1,9 +1,9 @@
 """Learning goal-formulation rules from a domain's labelled examples, into its learned.pl.
 
-The learner itself is FOIL in Prolog (`learn_goal_rules/2`, midca/learn.pl); this module
-keeps the policy for the file it writes: `learned.pl` is midca's own, marked by its first
-line, and a file that does not carry the mark was written by a person and is never
-overwritten.
+The learner itself is FOIL in Prolog (`learn_goal_rules/2`, loaded by midca.prolog);
+this module keeps the policy for the file it writes: `learned.pl` is midca's own, marked
+by its first line, and a file that does not carry the mark was written by a person and
+is never overwritten.
 """
 from __future__ import annotations
 
