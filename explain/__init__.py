@@ -13,7 +13,7 @@ from midca.explain.abduce import (Episode, Explainer, Explanation, Explanations,
                                   pattern_files, to_symbol, to_text)
 
 __all__ = ["Episode", "Explainer", "Explanation", "Explanations", "Goal", "Step", "explain",
-           "explain_now", "pattern_files", "patterns", "to_symbol", "to_text"]
+           "explain_now", "history", "pattern_files", "patterns", "to_symbol", "to_text"]
 
 
 def explainer_for(domain, slots: int = 10) -> Explainer:
@@ -33,6 +33,25 @@ def explain_now(domain, state: Iterable[str], expected: Iterable[str] = (),
                 observed: Iterable[str] = (), limit: int = 5) -> Explanations:
     """Ranked explanations of what was just observed in a state."""
     return explain(domain, [Episode.of(state, expected, observed)], limit)
+
+
+def history(state: Iterable[str], expected: Iterable[str] = (), observed: Iterable[str] = (),
+            earlier: Sequence[tuple] = ()) -> list[Episode]:
+    """The episodes of a question put by hand (`midca explain`, its shell): the `earlier`
+    discrepancies of a history file, (cycle or None, expected, observed) oldest first, then
+    what is observed now.  Each episode's state is `state` with its expected literals made to
+    hold (they held before the surprise); a cycle left out follows the one before."""
+    from midca.logic.literals import Literal
+    episodes, cycle = [], 0
+    for c, e, o in [*earlier, (None, tuple(expected), tuple(observed))]:
+        cycle = c if c is not None else cycle + 1
+        before = set(state)
+        for lit in map(Literal, e):
+            (before.add if lit.positive else before.discard)(lit.atom)
+        episodes.append(Episode(cycle, frozenset(before), tuple(o), tuple(e)))
+    if not earlier:
+        episodes[-1] = Episode(0, episodes[-1].before, episodes[-1].observed, episodes[-1].expected)
+    return [ep for ep in episodes if ep.observed]
 
 
 def patterns(domain, kinds: Sequence[str]) -> list[tuple[str, str]]:

@@ -29,7 +29,7 @@
 % Output:
 %   hap(E,T)          event E happened at episode T
 %   hyp(H)            hidden cause H is assumed
-%   fires(R,T)        causal rule R fires at T
+%   applies(R,T)      causal rule R applies at T
 %   relevant(L,T)     L lies on the derivation of an observation
 %   unexplained(L,T)  an observation nothing accounts for
 
@@ -68,17 +68,17 @@ holds(neg(F),T) :- world(F), used(T), not before(F,T), not added(F,T), not obs(F
 holds(F,T) :- added(F,T).
 holds(neg(F),T) :- removed(F,T).
 holds(H,T) :- hyp(H), used(T).
-fires(R,T) :- cause(R,_), used(T), holds(A,T) : if(R,A).
-holds(E,T) :- cause(R,E), fires(R,T).
+applies(R,T) :- cause(R,_), used(T), holds(A,T) : if(R,A).
+holds(E,T) :- cause(R,E), applies(R,T).
 
 explained(F,T) :- added(F,T).
 explained(neg(F),T) :- removed(F,T).
-explained(E,T) :- cause(R,E), fires(R,T).
+explained(E,T) :- cause(R,E), applies(R,T).
 unexplained(L,T) :- obs(L,T), not explained(L,T).
 
 % An assumption must serve an observation that it helps explain.
 relevant(L,T) :- obs(L,T), explained(L,T).
-relevant(A,T) :- relevant(E,T), cause(R,E), fires(R,T), if(R,A).
+relevant(A,T) :- relevant(E,T), cause(R,E), applies(R,T), if(R,A).
 useful(E,T) :- hap(E,T), add(E,F), relevant(F,T).
 useful(E,T) :- hap(E,T), del(E,F), relevant(neg(F),T).
 relevant(L,T) :- useful(E,T), requires(E,L).
@@ -100,7 +100,7 @@ needed(H) :- hyp(H), relevant(H,T).
 :- hyp(H), requires(H,L), relevant(H,T), not holds(L,T).
 % No contradiction, and one derivation a literal (no redundant cause).
 :- holds(F,T), holds(neg(F),T).
-:- relevant(L,T), #count { rule,R : cause(R,L), fires(R,T) ;
+:- relevant(L,T), #count { rule,R : cause(R,L), applies(R,T) ;
                            event,E : hap(E,T), add(E,L) ;
                            event,E : hap(E,T), del(E,F), L = neg(F) } > 1.
 
@@ -112,6 +112,6 @@ needed(H) :- hyp(H), relevant(H,T).
 % --- display ------------------------------------------------------------------------
 #show hap/2.
 #show hyp/1.
-#show fires/2.
+#show applies/2.
 #show relevant/2.
 #show unexplained/2.

@@ -362,13 +362,13 @@ def _explanation(p: _Program, model: list, observations: list, history: Sequence
     cycle = [e.cycle for e in history]
     hyps = {s.arguments[0] for s in model if s.name == "hyp"}
     haps = {(s.arguments[1].number, s.arguments[0]) for s in model if s.name == "hap"}
-    fired = {(s.arguments[1].number, s.arguments[0]) for s in model if s.name == "fires"}
+    applied = {(s.arguments[1].number, s.arguments[0]) for s in model if s.name == "applies"}
     relevant = {(s.arguments[1].number, s.arguments[0]) for s in model if s.name == "relevant"}
     steps, used_known = [], set()
     for t, literal in sorted(relevant, key=lambda x: (x[0], str(x[1]))):
         if literal in hyps:
             continue
-        rules = sorted((r for tr, r in fired if tr == t and p.causes.get(r) == literal), key=str)
+        rules = sorted((r for tr, r in applied if tr == t and p.causes.get(r) == literal), key=str)
         makers = sorted((e for te, e in haps if te == t and _makes(p, e, literal)), key=str)
         if rules:
             r = rules[0]

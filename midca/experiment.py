@@ -136,14 +136,3 @@ def plot(cells: dict, path: Path, exp: Experiment, cycles: int) -> None:
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
-
-
-def format_table(cells: dict, exp: Experiment) -> list[list[str]]:
-    """Rows of the table for people: a header, then one row a strategy, `mean±sd` a cell."""
-    xs = sorted({x for _, x in cells})
-    rows = [["strategy", *(f"{x:g}" for x in xs)]]
-    for strategy in exp.strategies:
-        cell = [f"{cells[(strategy, x)][0]:.1f}±{cells[(strategy, x)][1]:.1f}"
-                if (strategy, x) in cells else "" for x in xs]
-        rows.append([strategy, *cell])
-    return rows

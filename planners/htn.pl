@@ -27,8 +27,10 @@ impasse that names the deepest task that could not be accomplished.
 %   Plan for the list of Tasks (terms or texts) in Module's current state.
 %   Options are max_nodes(N) (default 1,000,000) and max_seconds(S)
 %   (default 60).  Result is a dict: status plan, with actions (texts) and
-%   cost, or status impasse with a reason (text); both with nodes, the
-%   number of search nodes.  Module's state is the plan's final state after.
+%   cost, or status impasse with a reason (text) and timed_out (true when
+%   a limit of Options stopped the search, which says nothing of whether a
+%   plan exists); both with nodes, the number of search nodes.  Module's
+%   state is the plan's final state after.
 
 htn_plan(M, Tasks, Options, Result) :-
     must_be(list, Tasks),
@@ -47,15 +49,16 @@ plan(M, Tasks0, Options, Result) :-
                 Result0 = _{status:plan, actions:Texts, cost:Cost}
             ;   arg(4, Search, Failure),
                 failure_text(Failure, Reason),
-                Result0 = _{status:impasse, reason:Reason}
+                Result0 = _{status:impasse, reason:Reason, timed_out:false}
             ) ),
           Error,
           error_result(Error, Result0)),
     arg(1, Search, Nodes),
     Result = Result0.put(nodes, Nodes).
 
-error_result(Error, _{status:impasse, reason:Reason}) :-
-    error_reason(Error, Reason).
+error_result(Error, _{status:impasse, reason:Reason, timed_out:Limit}) :-
+    error_reason(Error, Reason),
+    ( Error = midca_limit(_, _) -> Limit = true ; Limit = false ).
 
 error_reason(midca_limit(What, N), Reason) :-
     !,

@@ -174,7 +174,8 @@ class RobotWorld:
         self._drain()
         if self.last_view is None:
             return self.state
-        self.state = self.rest | self.vocabulary.perceived(self.last_view["poses"], self.last_view["held"])
+        self.state = self.rest | self.vocabulary.perceived(self.rest, self.last_view["poses"],
+                                                          self.last_view["held"])
         return self.state
 
     def operationalise(self, action: str) -> list:

@@ -1,4 +1,4 @@
-"""The dual-cycle agent in the arsonist experiment, and its meta level."""
+"""The dual-cycle agent: the arsonist experiment, a windy grid, and the meta level."""
 from __future__ import annotations
 
 import json
@@ -7,40 +7,50 @@ import pytest
 
 from midca.cycle.agent import Agent
 from midca.cycle.memory import Memory
-from midca.phases import Drop, OrderError, Score, check_order, object_phases
+from midca.cycle.object import object_phases
+from midca.cycle.object.evaluate import Evaluate
+from midca.cycle.object.intend import Intend
+from midca.cycle.phase import OrderError, Phase, check_order
+from midca.errors import UnknownName, UsageError
+from midca.logic.domain import Domain, Problem, domains_root
 
 from conftest import midca
 
 TOWER_PLANS = [["unstack(d,b)", "putdown(d)", "pickup(c)", "stack(c,b)"],
                ["pickup(d)", "stack(d,c)"],
                ["unstack(d,c)", "putdown(d)", "unstack(c,b)", "putdown(c)", "pickup(d)", "stack(d,b)"]]
+NO_FIRE = {"fire_probability": 0}
 
 
 def plans(agent):
     return [r.outputs["plan"] for r in agent.trace.records if r.phase == "plan" and "plan" in r.outputs]
 
 
+def arsonist(strategy=None, p=0.0, seed=0, **kw) -> Agent:
+    return Agent.for_domain("arsonist", strategy, seed, settings={"fire_probability": p}, **kw)
+
+
 @pytest.mark.parametrize("strategy", ["exogenous", "statistical", "gda"])
 def test_without_fire_every_strategy_scores_the_best_possible(strategy):
-    agent = Agent.for_scenario("arsonist", strategy=strategy, fire_prob=0.0, seed=0)
+    agent = arsonist(strategy)
     summary = agent.run(75)
     assert (summary["score"], summary["towers"], summary["fires"]) == (35, 10, 0)
     assert plans(agent)[:3] == TOWER_PLANS
-    assert summary["meta_actions"] == []
+    assert summary["meta_actions"] == [] and summary["events"] == []
 
 
 def test_statistical_goals_put_fires_out():
-    agent = Agent.for_scenario("arsonist", strategy="statistical", fire_prob=0.5, seed=0)
+    agent = arsonist("statistical", 0.5)
     agent.run(20)
     formulated = [g for g in agent.memory.get("goals").log if g["op"] == "formulate"]
-    fire = next(g for g in formulated if g["goal"][0].startswith("not(onfire("))
-    assert "learned rule" in fire["reason"]
-    burning = fire["goal"][0][len("not(onfire("):-2]
+    put_out = next(g for g in formulated if g["goal"][0].startswith("not(onfire("))
+    assert "learned rule" in put_out["reason"]
+    burning = put_out["goal"][0][len("not(onfire("):-2]
     assert [f"putoutfire({burning})"] in plans(agent)
 
 
 def test_gda_catches_the_arsonist_first_and_the_fires_stop():
-    agent = Agent.for_scenario("arsonist", strategy="gda", fire_prob=0.5, seed=0)
+    agent = arsonist("gda", 0.5)
     summary = agent.run(75)
     log = agent.memory.get("goals").log
     catch = next(g for g in log if g["op"] == "formulate" and g["goal"] == ["not(free(arsonist))"])
@@ -50,23 +60,45 @@ def test_gda_catches_the_arsonist_first_and_the_fires_stop():
     caught = next(g for g in log if g["op"] == "achieve" and g["goal"] == ["not(free(arsonist))"])
     assert ["searchfor(arsonist,attic)", "searchfor(arsonist,barn)", "searchfor(arsonist,cellar)",
             "searchfor(arsonist,shed)", "apprehend(arsonist)"] in plans(agent)
-    assert all(cycle <= caught["cycle"] for cycle, _ in agent.world.events)    # no fire after
-    ignoring = Agent.for_scenario("arsonist", strategy="exogenous", fire_prob=0.5, seed=0).run(75)
+    assert all(e["cycle"] <= caught["cycle"] for e in summary["events"])     # no fire after
+    ignoring = arsonist("exogenous", 0.5).run(75)
     assert summary["score"] > ignoring["score"] + 5
 
 
 def test_the_strategies_rank_as_in_the_paper():
-    scores = {s: sum(Agent.for_scenario("arsonist", strategy=s, fire_prob=0.5, seed=seed, meta=False)
-                     .run(75)["score"] for seed in range(3))
+    scores = {s: sum(arsonist(s, 0.5, seed, meta=False).run(75)["score"] for seed in range(3))
               for s in ("exogenous", "statistical", "gda")}
     assert scores["exogenous"] < scores["statistical"] < scores["gda"]
+
+
+def test_the_world_s_events_are_recorded_with_their_effects():
+    agent = arsonist("exogenous", 0.5)
+    summary = agent.run(30)
+    assert summary["events"] and summary["fires"] == len(summary["events"])
+    first = summary["events"][0]
+    assert first["event"].startswith("lightonfire(arsonist,") and first["del"] == []
+    assert first["add"] == [f"onfire({first['event'][len('lightonfire(arsonist,'):-1]})"]
+    simulated = [e for r in agent.trace.records if r.phase == "simulate" for e in r.outputs["events"]]
+    assert simulated == summary["events"]
+
+
+def test_fires_first_explained_as_accidents_are_seen_as_arson_once_they_repeat():
+    agent = arsonist("gda", 0.5)
+    agent.run(40)
+    fires = [e for e in agent.world.events]
+    interprets = [r.outputs for r in agent.trace.records if r.phase == "interpret"
+                  and r.level == "object" and r.outputs.get("explanation")]
+    assert interprets[0]["explanation"]["events"] == [[fires[0].cycle, f"catchfire({fires[0].event[-2]})"]]
+    later = interprets[1]["explanation"]
+    assert later["hypotheses"] == ["at_work(arsonist)"]
+    assert later["events"] == [[h.cycle, h.event] for h in fires[:2]]
 
 
 def test_the_same_seed_gives_the_same_trace(tmp_path):
     def trace(seed):
         path = tmp_path / f"t{seed}.jsonl"
         with path.open("w") as out:
-            Agent.for_scenario("arsonist", fire_prob=0.4, seed=seed, trace_out=out).run(40)
+            arsonist(p=0.4, seed=seed, trace_out=out).run(40)
         return path.read_text()
     first = trace(7)
     assert first == trace(7)
@@ -74,10 +106,11 @@ def test_the_same_seed_gives_the_same_trace(tmp_path):
     records = [json.loads(line) for line in first.splitlines()]
     assert [r["index"] for r in records] == list(range(len(records)))
     assert {r["level"] for r in records} == {"object", "meta"}
+    assert {r["phase"] for r in records if r["level"] == "meta"} >= {"monitor"}
 
 
 def test_the_broken_planner_is_replaced_and_the_agent_goes_on():
-    agent = Agent.for_scenario("broken-planner", strategy="gda", fire_prob=0.0, seed=0)
+    agent = Agent.for_domain("broken-planner", "gda", settings=NO_FIRE)
     summary = agent.run(75)
     impasse = next(r for r in agent.trace.records if r.phase == "plan" and "impasse" in r.outputs)
     assert impasse.outputs["planner"] == "htn" and impasse.cycle == 1
@@ -91,17 +124,17 @@ def test_the_broken_planner_is_replaced_and_the_agent_goes_on():
 
 
 def test_without_the_meta_level_the_broken_planner_stays_stuck():
-    summary = Agent.for_scenario("broken-planner", fire_prob=0.0, seed=0, meta=False).run(30)
+    summary = Agent.for_domain("broken-planner", meta=False, settings=NO_FIRE).run(30)
     assert (summary["score"], summary["towers"], summary["meta_actions"]) == (0, 0, [])
 
 
 def test_an_order_a_phase_depends_on_is_checked():
     phases = object_phases()
     check_order(phases)
-    i, j = next(i for i, p in enumerate(phases) if isinstance(p, Score)), \
-        next(j for j, p in enumerate(phases) if isinstance(p, Drop))
+    i, j = next(i for i, p in enumerate(phases) if isinstance(p, Evaluate)), \
+        next(j for j, p in enumerate(phases) if isinstance(p, Intend))
     phases[i], phases[j] = phases[j], phases[i]
-    with pytest.raises(OrderError, match="phase drop must come after score"):
+    with pytest.raises(OrderError, match="phase intend must come after evaluate"):
         check_order(phases)
 
 
@@ -117,34 +150,64 @@ def test_a_phase_sees_only_the_keys_it_declared():
         memory.get("stat")
 
 
-def test_run_json_summary(tmp_path):
-    r = midca("run", "--strategy", "exogenous", "--fire-prob", "0", "--cycles", "20", "--json", cwd=tmp_path)
+def test_parameters_are_set_by_name_and_checked_against_their_type():
+    agent = arsonist(p=0.5)
+    assert agent.params["fire_probability"] == 0.5 and agent.params["patience"] == 25
+    with pytest.raises(UsageError, match=r"unknown parameter 'fire_prob'; known: fire_probability, history, patience"):
+        Agent.for_domain("arsonist", settings={"fire_prob": 0.5})
+    with pytest.raises(UsageError, match=r"fire_probability=2: Type error: `between\(0.0,1.0\)' expected"):
+        Agent.for_domain("arsonist", settings={"fire_probability": "2"})
+    with pytest.raises(UnknownName, match="unknown strategy 'greedy'; known: exogenous, statistical, gda"):
+        Agent.for_domain("arsonist", "greedy")
+
+
+def test_the_run_summary_has_the_domain_s_counters_and_the_world_s_events(tmp_path):
+    r = midca("run", "--strategy", "exogenous", "--set", "fire_probability=0", "--cycles", "20",
+              "--json", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
-    assert {"score", "towers", "fires", "cycles", "goals", "meta_actions"} <= set(out)
-    assert (out["score"], out["cycles"]) == (7, 20)
+    assert {"score", "towers", "fires", "cycles", "goals", "meta_actions", "events"} <= set(out)
+    assert (out["score"], out["cycles"], out["counters"]) == (7, 20, ["towers", "fires"])
+    grid = json.loads(midca("run", "--domain", "gridworld", "--cycles", "30", "--json", cwd=tmp_path).stdout)
+    assert grid["counters"] == ["visits", "gusts", "sinkings"] and "towers" not in grid
+    assert grid["gusts"] == sum(e["event"].startswith("gust(") for e in grid["events"]) > 0
 
 
 def test_run_default_prints_a_summary_and_writes_a_trace(tmp_path):
     r = midca("run", "--trace", "run.jsonl", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    assert r.stdout.startswith("arsonist: 75 cycles, strategy gda, fire probability 0.3, seed 0, meta level on")
+    lines = r.stdout.splitlines()
+    assert lines[0] == "arsonist: 75 cycles, strategy gda, seed 0, meta level on"
+    assert lines[1] == "parameters: fire_probability=0.3, patience=25, history=10"
     assert "formulate not(" in r.stdout
     assert (tmp_path / "run.jsonl").read_text().count("\n") > 75
     again = midca("run", "--trace", "run.jsonl", cwd=tmp_path)
     assert again.returncode == 2 and "exists" in again.stderr
 
 
+def test_scenario_is_another_name_for_domain(tmp_path):
+    runs = [midca("run", option, "broken-planner", "--cycles", "12", "--set", "fire_probability=0",
+                  "--json", cwd=tmp_path) for option in ("--domain", "--scenario")]
+    assert all(r.returncode == 0 for r in runs), [r.stderr for r in runs]
+    assert runs[0].stdout == runs[1].stdout
+
+
 def test_run_bad_options_are_one_line(tmp_path):
-    r = midca("run", "--fire-prob", "2", cwd=tmp_path)
-    assert r.returncode == 2 and r.stderr.strip() == "midca run: --fire-prob must be between 0 and 1"
-    r = midca("run", "--scenario", "nosuch", cwd=tmp_path)
+    r = midca("run", "--set", "fire_probability=2", cwd=tmp_path)
+    assert r.returncode == 2 and len(r.stderr.splitlines()) == 1
+    assert r.stderr.startswith("midca run: fire_probability=2: Type error: `between(0.0,1.0)' expected")
+    r = midca("run", "--set", "fire_prob=0.5", cwd=tmp_path)
+    assert r.returncode == 2 and r.stderr.strip() == ("midca run: unknown parameter 'fire_prob'; "
+                                                      "known: fire_probability, history, patience")
+    r = midca("run", "--set", "fire_probability", cwd=tmp_path)
+    assert r.returncode == 2 and "write NAME=VALUE" in r.stderr
+    r = midca("run", "--domain", "nosuch", cwd=tmp_path)
     assert r.returncode == 2 and "unknown domain 'nosuch'" in r.stderr
 
 
-def test_a_planner_out_of_time_is_found_too_slow_and_replaced():
+def test_a_planner_out_of_search_nodes_is_found_too_slow_and_replaced():
     from midca.planners import Limits
-    agent = Agent.for_scenario("arsonist", strategy="gda", fire_prob=0.0, seed=0)
+    agent = arsonist("gda")
     agent.ctx.planner_limits = Limits(max_nodes=3)          # far too few for any tower
     summary = agent.run(10)
     meta = next(r for r in agent.trace.records if r.level == "meta" and r.phase == "interpret")
@@ -154,58 +217,61 @@ def test_a_planner_out_of_time_is_found_too_slow_and_replaced():
     assert summary["score"] == 4                            # two towers by cycle 10, as always
 
 
-def test_a_discrepancy_nothing_explains_is_noticed_by_the_meta_level():
-    agent = Agent.for_scenario("arsonist", strategy="gda", fire_prob=0.0, seed=0)
+def test_what_no_pattern_explains_is_set_aside_and_the_rest_still_answered():
+    agent = arsonist("gda")
     agent.run(2)
-    agent.world.change(add=["searched(arsonist,barn)"])      # nothing in the patterns causes it
+    # Nothing in the patterns causes searched(...); a fire is explained as ever.
+    agent.world.change(add=["searched(arsonist,barn)", "onfire(c)"])
     agent.run(1)
+    interpret = [r for r in agent.trace.records if r.level == "object" and r.phase == "interpret"][-1]
+    assert interpret.outputs["unexplained"] == [[3, "searched(arsonist,barn)"]]
+    assert any(f["goal"] == ["not(onfire(c))"] for f in interpret.outputs["formulated"])
     meta = [r for r in agent.trace.records if r.level == "meta" and r.phase == "interpret"]
     assert meta[-1].outputs["anomalies"] == ["not(discrepancy_explained)"]
     assert meta[-1].outputs["explanation"] == ["missing_knowledge"]
-    assert meta[-1].outputs["goals"] == ["not(missing_knowledge)"]
+    summary = agent.summary()
+    assert summary["meta_actions"][-1]["action"] == "set_aside"
+    assert summary["unexplained"] == [[3, "searched(arsonist,barn)"]]
+    assert all("searched(arsonist,barn)" not in e.observed for e in agent.memory.get("history"))
 
 
-def stall_on_an_unreachable_goal(agent):
-    """Select on(a,d), which no plan reaches, in Intend records for longer than the meta
-    level lets a goal go without progress; the goal graph."""
-    from midca.meta import PURSUED_TOO_LONG
-    from midca.cycle.trace import Record
-    graph = agent.memory.get("goals")
-    graph.formulate(("on(a,d)",), 1, "exogenous", "a roofed base", 0)
-    agent.memory.set("current", ("on(a,d)",))
-    for cycle in range(1, PURSUED_TOO_LONG + 3):
-        agent.metalevel.after_phase(Record(cycle, cycle, "object", "intend", {}, {"selected": ["on(a,d)"]}))
-    return graph
+def test_a_goal_that_makes_no_progress_is_given_up():
+    # A gust every cycle: the walker's plan never goes as planned.
+    agent = Agent.for_domain("gridworld", "gda", settings={"wind_probability": 1.0, "patience": 5})
+    summary = agent.run(12)
+    [drop] = [m for m in summary["meta_actions"] if m["action"] == "drop_goal"][:1]
+    assert drop["for"] == ["not(unattainable)"]
+    dropped = next(g for g in summary["goals"] if g["op"] == "drop")
+    assert dropped["goal"] == ["at(c(6,6))"] and "unattainable" in dropped["reason"]
+    assert dropped["cycle"] == drop["cycle"] >= 5
 
 
-def test_a_goal_pursued_too_long_is_given_up():
-    agent = Agent.for_scenario("arsonist", fire_prob=0.0, seed=0)
-    graph = stall_on_an_unreachable_goal(agent)
-    assert agent.metalevel.actions[-1]["action"] == "drop_goal"
-    dropped = [g for g in graph.log if g["op"] == "drop"]
-    assert dropped[-1]["goal"] == ["on(a,d)"] and "unattainable" in dropped[-1]["reason"]
+def test_a_long_plan_that_goes_as_planned_is_never_stalled():
+    # Ten moves to the far corner, with a patience of three cycles: progress is the plan
+    # advancing, not a count of cycles.
+    agent = Agent.for_domain("gridworld", "gda", settings={"wind_probability": 0, "patience": 3,
+                                                           "quicksand_probability": 0})
+    summary = agent.run(12)
+    assert summary["meta_actions"] == []
+    assert next(g for g in summary["goals"] if g["op"] == "achieve")["goal"] == ["at(c(6,6))"]
 
 
-def test_a_stalled_goal_with_a_weaker_one_is_transformed(domain_copy):
-    folder = domain_copy("arsonist")
-    (folder / "weaker.pl").write_text("% a roof on a block will do when the roof cannot go on a roof\n"
-                                      "weaker_goal([on(a,d)], [on(d,a)]).\n")
-    from midca.logic.domain import Domain, Problem
-    from midca.cycle.world import SimWorld
-    d = Domain.load(folder)
-    agent = Agent(d, SimWorld(d, Problem.load(folder / "problems" / "start.pl").init, 0))
-    graph = stall_on_an_unreachable_goal(agent)
-    assert agent.metalevel.actions[-1]["action"] == "transform_goal"
-    change = [g for g in graph.log if g["op"] == "change"][-1]
-    assert change["goal"] == ["on(d,a)"] and change["reason"].startswith("from on(a,d):")
-    assert agent.memory.get("current") == ("on(d,a)",)
+def test_a_goal_that_stalls_with_a_weaker_one_is_transformed(domain_copy):
+    folder = domain_copy("gridworld")
+    (folder / "weaker.pl").write_text("% next to the corner will do, when the corner cannot be had\n"
+                                      "weaker_goal([at(c(6,6))], [at(c(5,5))]).\n")
+    agent = Agent.for_domain(folder, "gda", settings={"wind_probability": 1.0, "patience": 5})
+    summary = agent.run(12)
+    assert summary["meta_actions"][0]["action"] == "transform_goal"
+    change = next(g for g in summary["goals"] if g["op"] == "change")
+    assert change["goal"] == ["at(c(5,5))"] and change["reason"].startswith("from at(c(6,6)):")
 
 
 def test_a_goal_no_planner_reaches_is_given_up_after_each_planner_tried_once():
-    agent = Agent.for_scenario("arsonist", strategy="exogenous", fire_prob=0.0, seed=0)
+    agent = arsonist("exogenous")
     agent.memory.get("goals").formulate(("on(a,d)",), 9, "exogenous", "a block on the roof", 0)
     agent.run(3)
-    actions = [(m["cycle"], m["action"]) for m in agent.metalevel.actions]
+    actions = [(m["cycle"], m["action"]) for m in agent.summary()["meta_actions"]]
     # The HTN planner is blamed first; when the ASP planner fails too, the goal is.
     assert actions == [(1, "replace(htn,asp)"), (2, "drop_goal")]
     dropped = [g for g in agent.memory.get("goals").log if g["op"] == "drop"]
@@ -213,8 +279,6 @@ def test_a_goal_no_planner_reaches_is_given_up_after_each_planner_tried_once():
 
 
 def test_a_user_adds_a_phase_of_their_own():
-    from midca.phases import Phase
-
     class Count(Phase):
         """Counts the actions sent so far; must come after Act."""
         name, reads, writes, after = "count", ("actions",), (), ("act",)
@@ -222,7 +286,6 @@ def test_a_user_adds_a_phase_of_their_own():
         def run(self, mem, ctx):
             return {"sent": len(mem.get("actions") or [])}
 
-    from midca.logic.domain import Domain, Problem, domains_root
     from midca.cycle.world import SimWorld
     d = Domain.load("arsonist")
     start = Problem.load(domains_root() / "arsonist" / "problems" / "start.pl").init
@@ -232,3 +295,21 @@ def test_a_user_adds_a_phase_of_their_own():
     assert counts == [1, 2, 3, 4, 4]                 # cycle 5 only notices the tower
     with pytest.raises(OrderError, match="phase count must come after act"):
         Agent(d, SimWorld(d, start, 0), phases=[Count()] + object_phases())
+
+
+def test_a_user_replaces_a_meta_phase():
+    from midca.cycle.meta import meta_phases
+    from midca.cycle.meta.control import Control
+
+    class Veto(Control):
+        """Carries out no meta plan: the meta level only watches."""
+        def run(self, mem, ctx):
+            return {"vetoed": list(mem.get("meta_plan") or [])} if mem.get("meta_plan") else None
+
+    phases = [p if p.name != "control" else Veto() for p in meta_phases()]
+    agent = Agent.for_domain("broken-planner", settings=NO_FIRE)
+    agent.meta_phases = phases
+    summary = agent.run(2)
+    assert summary["meta_actions"] == [] and summary["planner"] == "htn"
+    assert any(r.outputs.get("vetoed") == ["replace(htn,asp)"] for r in agent.trace.records
+               if r.phase == "control")

@@ -62,12 +62,25 @@ def test_plan_impasse_exits_1_with_the_reason(tmp_path):
 def test_bad_usage_exits_2_and_says_what_is_known(tmp_path):
     r = midca("plan", "blockworld", SUSSMAN, cwd=tmp_path)
     assert r.returncode == 2
-    assert r.stderr.strip() == "unknown domain 'blockworld': not a folder, and not one of arsonist, blocksworld, meta"
+    assert r.stderr.strip() == "unknown domain 'blockworld': not a folder, and not one of arsonist, blocksworld, broken-planner, gridworld, meta"
     assert "Traceback" not in r.stderr
     r = midca("plan", "blocksworld", "nosuch.pl", cwd=tmp_path)
     assert r.returncode == 2 and "no such problem file: nosuch.pl" in r.stderr
     r = midca("plan", "blocksworld", SUSSMAN, "--planner", "pddl", cwd=tmp_path)
     assert r.returncode == 2 and "invalid choice: 'pddl'" in r.stderr
+
+
+def test_unknown_names_are_bad_usage_and_still_knowledge_base_errors(blocksworld):
+    from midca.logic.domain import Domain
+    from midca.errors import KbError, UnknownDomain, UnknownPlanner
+    from midca.planners import plan
+    with pytest.raises(KbError) as e:
+        Domain.load("blockworld")
+    assert isinstance(e.value, UnknownDomain) and e.value.exit_code == 2
+    with pytest.raises(KbError) as e:
+        plan(blocksworld, ["ontable(a)", "clear(a)", "handempty"], ["ontable(a)"], planner="pddl")
+    assert isinstance(e.value, UnknownPlanner) and e.value.exit_code == 2
+    assert str(e.value) == "unknown planner 'pddl'; known: htn, asp"
 
 
 def test_bad_atom_in_a_problem_is_one_clear_line(tmp_path):

@@ -23,7 +23,7 @@ def write_example(folder):
 
 
 def test_courier_example_checks_clean_and_plans_as_documented(tmp_path):
-    assert len(write_example(tmp_path)) == 2
+    assert len(write_example(tmp_path)) == 5
     check = midca("check", "courier", cwd=tmp_path)
     assert check.returncode == 0 and check.stderr.strip() == "courier: clean"
     documented = re.findall(r"^\s+\d+\s+(\S+)$", README.read_text().split("$ midca plan courier")[1], re.M)
@@ -35,6 +35,8 @@ def test_courier_example_checks_clean_and_plans_as_documented(tmp_path):
 
 def test_courier_typo_is_reported_as_documented(tmp_path):
     write_example(tmp_path)
+    for agent_part in ("agent.pl", "explain.lp", "problems/start.pl"):   # the planning part only
+        (tmp_path / "courier" / agent_part).unlink()
     domain = tmp_path / "courier" / "domain.pl"
     edit(domain, ("[at_robot(To)]).", "[at_robto(To)])."))
     r = midca("check", "courier", cwd=tmp_path)
@@ -49,10 +51,11 @@ def normalise(line: str) -> str:
 
 def test_the_arsonist_patterns_shown_are_the_shipped_ones():
     section = README.read_text().split("## Explanation patterns")[1]
-    shown = re.search(r"```prolog\n(piece.*?)```", section, re.S)[1]
+    shown = section.split("The arsonist world's patterns, in full:")[1].split("```prolog\n")[1].split("```")[0]
     shipped = {normalise(line) for line in (ROOT / "kb" / "domains" / "arsonist" / "explain.lp").read_text().splitlines()}
     lines = [normalise(line) for line in shown.splitlines() if normalise(line)]
-    assert len(lines) == 15 and all(line in shipped for line in lines), [l for l in lines if l not in shipped]
+    rules = [line for line in shipped if line and not line.startswith("%")]
+    assert sorted(lines) == sorted(rules)
 
 
 def test_the_explain_session_shown_is_what_midca_prints(tmp_path):
@@ -61,3 +64,30 @@ def test_the_explain_session_shown_is_what_midca_prints(tmp_path):
     args = re.findall(r"'[^']*'|\S+", command)[2:]
     r = midca("explain", *[a.strip("'") for a in args], cwd=ROOT)
     assert r.stdout.startswith(shown[0])
+
+
+def documented_session(section: str) -> list[tuple[list[str], str]]:
+    """(arguments, output) of each `$ midca ...` command shown in a text block of a section."""
+    sessions = []
+    for block in re.findall(r"```\n(\$ midca .*?)```", section, re.S):
+        for command, output in re.findall(r"^\$ midca (.*)\n((?:(?!\$ ).*\n)*)", block, re.M):
+            sessions.append((re.findall(r"'[^']*'|\S+", command), output))
+    return sessions
+
+
+def test_the_courier_runs_as_an_agent_as_the_walk_through_says(tmp_path):
+    write_example(tmp_path)
+    section = README.read_text().split("### The courier as an agent")[1].split("## Experiments")[0]
+    sessions = documented_session(section)
+    assert [args[0] for args, _ in sessions] == ["check", "run", "run"]
+    for args, shown in sessions:
+        r = midca(*[a.strip("'") for a in args], cwd=tmp_path)
+        assert r.returncode == 0, (args, r.stderr)
+        if args[0] == "check":
+            assert r.stderr == shown
+        elif "--json" in args:
+            assert r.stdout.startswith(shown.rstrip("\n").removesuffix("..."))
+            out = json.loads(r.stdout)
+            assert out["counters"] == ["deliveries", "slips"] and out["slips"] == len(out["events"])
+        else:
+            assert r.stdout == shown

@@ -311,7 +311,7 @@ def test_explain_bad_input_is_one_line(tmp_path):
 
 def test_check_lints_explanation_patterns(domain_copy, tmp_path):
     folder = domain_copy("arsonist")
-    (folder / "extra.lp").write_text("abducible(meteor, 9).\n"
+    (folder / "explain_extra.lp").write_text("abducible(meteor, 9).\n"
                                      "symptom(crater, neg(flat(X))) :- block(X).\n"
                                      "hit(X) :- not block(X).\n"
                                      "cause(fire_blocks(X), neg(clear(X))) :- block(X).\n"
@@ -319,12 +319,12 @@ def test_check_lints_explanation_patterns(domain_copy, tmp_path):
     r = midca("check", str(folder), cwd=tmp_path)
     lines = r.stdout.splitlines()
     assert r.returncode == 1
-    assert ("arsonist/extra.lp:1: warning: abducible meteor/0 is used by no rule and is no event "
+    assert ("arsonist/explain_extra.lp:1: warning: abducible meteor/0 is used by no rule and is no event "
             "of the domain (no if/2 or requires/2 names it)") in lines
-    assert ("arsonist/extra.lp:2: warning: no rule or event can explain an observation of "
+    assert ("arsonist/explain_extra.lp:2: warning: no rule or event can explain an observation of "
             "neg(flat/1) (no cause/2 or event has it as its effect)") in lines
-    assert any(line.startswith("arsonist/extra.lp:3: unsafe variables") for line in lines), lines
-    assert ("arsonist/extra.lp:4: warning: cause/2 claims neg(clear/1), which no event of the "
+    assert any(line.startswith("arsonist/explain_extra.lp:3: unsafe variables") for line in lines), lines
+    assert ("arsonist/explain_extra.lp:4: warning: cause/2 claims neg(clear/1), which no event of the "
             "domain brings about: the domain's events say what changes the world") in lines
 
 

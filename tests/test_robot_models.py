@@ -11,6 +11,7 @@ import sys
 import pybullet as p
 import pytest
 
+from midca.logic.vocabulary import Vocabulary
 from midca.logic.domain import Domain, Problem, resolve_domain
 from midca.robot import models
 from midca.robot.node import Piece, domain_pieces, lay_out
@@ -116,7 +117,7 @@ def test_the_domain_says_how_pieces_look_and_perception_reads_the_start_state_ba
     pieces = domain_pieces(domain, start)
     assert {(x.name, x.shape, x.colour) for x in pieces} == {
         ("a", "block", "red"), ("b", "block", "royalblue"), ("c", "block", "forestgreen"),
-        ("d", "pyramid", "gold")}
+        ("d", "roof", "gold")}
     with Sim(seed=0) as sim:
         lay_out(sim, pieces)
         sim.step(HZ // 2)
@@ -125,19 +126,18 @@ def test_the_domain_says_how_pieces_look_and_perception_reads_the_start_state_ba
         colour = p.getVisualShapeData(sim.objects["a"].body, physicsClientId=sim.client)[0][7]
         assert colour == pytest.approx((1.0, 0.0, 0.0, 1.0))          # matplotlib's "red"
         assert sim.pose("a")[2] == pytest.approx(TABLE_TOP + PIECE / 2, abs=0.002)
-        poses = ",".join(f"pose({n},{x:.4f},{y:.4f},{z:.4f})"
-                         for n in sorted(sim.objects) for x, y, z in [sim.pose(n)])
-    rest = frozenset(a for a in start if a.startswith(("block(", "pyramid(")))
-    seen = set(domain.ask(rest, f"perceived([{poses}], [], A)", 1)[0]["A"])
-    geometric = {a for a in start if a.startswith(("on(", "ontable(", "clear(", "handempty"))}
-    assert seen == geometric
+        poses = {n: list(sim.pose(n)) for n in sim.objects}
+    vocabulary = Vocabulary(domain)
+    seen = vocabulary.perceived(vocabulary.unseen(start), poses, [])
+    assert seen == start - vocabulary.unseen(start)       # exactly what perceivable/1 claims
+    assert {a for a in seen if a.startswith("on(")} == {"on(b,a)", "on(d,b)"}
 
 
 def test_a_domain_that_cannot_be_laid_out_says_what_it_lacks():
     blocks = Domain.load("blocksworld")
     with pytest.raises(ValueError, match=r"domain blocksworld has no robot_piece/5, which says how"):
         domain_pieces(blocks, frozenset({"block(a)", "ontable(a)", "clear(a)", "handempty"}))
-    with pytest.raises(ValueError, match="domain meta has no towers/1: nothing to lay out"):
+    with pytest.raises(ValueError, match="domain meta has no stacks/1: nothing to lay out"):
         domain_pieces(Domain.load("meta"), frozenset())
 
 
@@ -145,7 +145,7 @@ def test_a_piece_of_unknown_colour_or_shape_is_named(tmp_path):
     with Sim() as sim:
         with pytest.raises(ValueError, match="piece a: unknown colour 'sky'"):
             lay_out(sim, [Piece("a", "block", PIECE, PIECE, "sky")])
-        with pytest.raises(ValueError, match="piece b: unknown shape 'ball'; known: block, pyramid"):
+        with pytest.raises(ValueError, match="piece b: unknown shape 'ball'; known: block, roof"):
             lay_out(sim, [Piece("b", "ball", PIECE, PIECE, "red")])
 
 

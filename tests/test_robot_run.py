@@ -11,7 +11,7 @@ ENV = {**os.environ, "ROS_DOMAIN_ID": str(100 + os.getpid() % 50)}     # this ru
 
 def run(*args, tmp_path, timeout=240):
     return subprocess.run([str(MIDCA), "run", "--robot", "sim", "--strategy", "exogenous",
-                           "--fire-prob", "0", *args], capture_output=True, text=True,
+                           "--set", "fire_probability=0", *args], capture_output=True, text=True,
                           cwd=tmp_path, env=ENV, timeout=timeout)
 
 
@@ -67,7 +67,7 @@ def test_a_robot_node_that_dies_is_reported_within_5_seconds(tmp_path):
     try:
         started = time.monotonic()
         r = subprocess.run([str(MIDCA), "run", "--robot", "ros", "--strategy", "exogenous",
-                            "--fire-prob", "0", "--cycles", "100000", "--trace", "t.jsonl"],
+                            "--set", "fire_probability=0", "--cycles", "100000", "--trace", "t.jsonl"],
                            capture_output=True, text=True, cwd=tmp_path, env=ENV, timeout=120)
     finally:
         node.kill()
@@ -89,7 +89,8 @@ def dropped_and_achieved(tmp_path):
             "--json", tmp_path=tmp_path)
     assert r.returncode == 0, r.stderr
     records = [json.loads(line) for line in (tmp_path / "t.jsonl").read_text().splitlines()]
-    drops = [rec for rec in records if rec["phase"] == "perceive" and rec["outputs"]["discrepancy"]
+    drops = [rec for rec in records if rec["phase"] == "interpret" and rec["level"] == "object"
+             and rec["outputs"]["discrepancy"]
              and any(o.startswith("not(holding(") for o in rec["outputs"]["discrepancy"][1])]
     assert drops, "no dropped block was noticed"
     drop = drops[0]
@@ -107,11 +108,12 @@ def dropped_and_achieved(tmp_path):
 
 def test_the_console_steps_the_agent_on_the_simulated_robot(tmp_path):
     r = subprocess.run([str(MIDCA), "console", "--robot", "sim", "--strategy", "exogenous",
-                        "--fire-prob", "0"], input="\nskip 5\nshow\nmemory inbox\nquit\n",
+                        "--set", "fire_probability=0"], input="\n\nskip 5\nshow\nmemory inbox\nquit\n",
                        capture_output=True, text=True, cwd=tmp_path, env=ENV, timeout=180)
     assert r.returncode == 0, r.stderr
     out = r.stdout
-    assert '"messages": {"/robot/objects": 1}' in out.splitlines()[0]   # seen through the topic
+    assert out.splitlines()[0] == 'cycle 1 simulate: {"events": []}'  # a robot's world: none
+    assert '"messages": {"/robot/objects": 1}' in out.splitlines()[1]   # seen through the topic
     assert "cycle 5: score" in out                              # whole cycles ran
     towers = out.split("cycle 5: score")[1]
     assert towers.index("[c]") < towers.index("[b]") < towers.index("[a]")   # c on b, built

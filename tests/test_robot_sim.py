@@ -114,7 +114,7 @@ def test_pick_a_block_and_place_it_on_another(sim):
 
 def test_a_pyramid_goes_on_a_block_with_the_other_arm(sim):
     sim.add_block("a", (0.60, -0.05))
-    sim.add_pyramid("d", (0.66, -0.20))
+    sim.add_roof("d", (0.66, -0.20))
     assert sim.pick("right", "d").ok
     result = sim.place_on("right", "a")
     assert result.ok, result.reason

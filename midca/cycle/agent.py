@@ -1,6 +1,6 @@
 """The dual cycle: the object level's phases in order, a meta cycle after each one.
 
-    agent = Agent.for_domain("arsonist", strategy="gda", settings={"fire_probability": 0.3}, seed=0)
+    agent = Agent.for_domain("gridworld", strategy="gda", settings={"wind_probability": 0.3}, seed=0)
     summary = agent.run(75)
 
 The two cycles are the lists `agent.phases` and `agent.meta_phases`, read top
@@ -142,8 +142,9 @@ class Agent:
         for h in self.world.events:
             for name in self.vocabulary.counted((), "event", h.event):
                 tallies[name] = tallies.get(name, 0) + 1
-        return {"score": self.memory.get("score"), **tallies, "counters": list(tallies),
-                "cycles": self.cycle, "strategy": self.strategy, "meta": self.meta,
+        return {"domain": self.domain.name, "score": self.memory.get("score"), **tallies,
+                "counters": list(tallies), "cycles": self.cycle, "strategy": self.strategy,
+                "meta": self.meta, "parameters": dict(self.params),
                 "planner": self.memory.get("planner"),
                 "goals": [g for g in goals.log if g["op"] in ("formulate", "change", "achieve", "drop")],
                 "meta_actions": list(self.memory.get("meta_actions") or []),
@@ -167,4 +168,8 @@ def apply_settings(settings: Mapping[str, object], *vocabularies: Vocabulary) ->
             owner[name].set_parameter(name, value)
         except KbError as e:
             raise UsageError(f"{name}={value}: {e}") from None
-    return {p.name: p.value for v in reversed(vocabularies) for p in v.parameters()}
+    values: dict = {}
+    for v in vocabularies:
+        for p in v.parameters():
+            values.setdefault(p.name, p.value)
+    return values

@@ -1,5 +1,6 @@
 :- module(midca_foil,
-          [ learn_goal_rules/2                  % +Files, -Rules
+          [ learn_goal_rules/2,                 % +Files, -Rules
+            learn_goal_rules/3                  % +Files, -Rules, -Reasons
           ]).
 :- use_module(library(apply), [include/3, maplist/3]).
 :- use_module(library(error), [must_be/2]).
@@ -17,7 +18,8 @@ the literal, built from the examples' atoms with the goal's constants made
 variables (and the other constants kept, or made anonymous), that best
 separates the positive examples it still covers from the negative ones,
 until it covers no negative example.  A rule that covers no positive
-example is not kept.
+example is not kept.  A goal without objects (not(trapped)) is learned
+from the examples' atoms as they are.
 */
 
 %!  learn_goal_rules(+Files, -Rules) is det.
@@ -26,11 +28,32 @@ example is not kept.
 %   (without its final newline), one per goal shape in Files.
 
 learn_goal_rules(Files, Rules) :-
+    learn_goal_rules(Files, Rules, _).
+
+%!  learn_goal_rules(+Files, -Rules, -Reasons) is det.
+%
+%   As learn_goal_rules/2; Reasons says, as sentences, why a goal shape of
+%   the examples has no rule (or that the files hold no example at all).
+
+learn_goal_rules(Files, Rules, Reasons) :-
     must_be(list, Files),
     findall(example(L, G, S), ( member(F, Files), read_examples(F, L, G, S) ), Examples),
     findall(Name/Arity, ( member(example(_, G, _), Examples), shape(G, Name/Arity) ), Shapes0),
     sort(Shapes0, Shapes),
-    findall(Text, ( member(Shape, Shapes), learn_shape(Shape, Examples, Text) ), Rules).
+    findall(Shape-Outcome, ( member(Shape, Shapes), learn_shape(Shape, Examples, Outcome) ), Outcomes),
+    findall(Text, member(_-rule(Text), Outcomes), Rules),
+    findall(Why, ( member(_-none(Head, Why0), Outcomes), head_why(Head, Why0, Why) ), Reasons0),
+    (   Examples == []
+    ->  Reasons = ["no rule: the example files hold no example(Label, Goal, State) fact"]
+    ;   Reasons = Reasons0
+    ).
+
+head_why(Head, Why0, Why) :-
+    numbervars(Head, 0, _),
+    format(string(Why), "no rule for ~W: ~w", [Head, [numbervars(true), quoted(true)], Why0]).
+
+has_shape(Shape, example(_, G, _)) :-
+    shape(G, Shape).
 
 read_examples(File, L, G, S) :-
     setup_call_cleanup(open(File, read, In), read_example(In, L, G, S), close(In)).
@@ -47,18 +70,23 @@ shape(A, Name/N) :- functor(A, Name, N).
 
 %   learn_shape(+Shape, +Examples, -Text): the clause for one goal shape.
 
-learn_shape(Shape, Examples, Text) :-
-    include([example(_, G, _)]>>shape(G, Shape), Examples, Mine),
+learn_shape(Shape, Examples, Outcome) :-
+    include(has_shape(Shape), Examples, Mine),
     Mine = [example(_, G0, _)|_],
     generalise(G0, Head, Vars),
     examples_for(Mine, Head, Vars, Pos, Neg),
-    Pos \== [],
-    grow(Pos, Neg, [], Body),
-    reverse(Body, Literals0),
-    maplist(instantiate(Vars), Literals0, Literals),
-    list_goal(Literals, BodyGoal),
-    with_output_to(string(Clause), portray_clause((learned_goal(Head) :- BodyGoal))),
-    split_string(Clause, "", "\n", [Text]).
+    (   Pos == []
+    ->  Outcome = none(Head, "no positive example to learn from")
+    ;   \+ grow(Pos, Neg, [], _)
+    ->  Outcome = none(Head, "no atom of the examples' states tells the positive examples from the negative ones")
+    ;   once(grow(Pos, Neg, [], Body)),
+        reverse(Body, Literals0),
+        maplist(instantiate(Vars), Literals0, Literals),
+        list_goal(Literals, BodyGoal),
+        with_output_to(string(Clause), portray_clause((learned_goal(Head) :- BodyGoal))),
+        split_string(Clause, "", "\n", [Text]),
+        Outcome = rule(Text)
+    ).
 
 %   generalise(+Goal, -Head, -Vars): Head is Goal with its constants as
 %   variables, Vars those variables in order.
@@ -90,7 +118,8 @@ grow(Pos, Neg, Body0, Body) :-
     grow(Pos1, Neg1, [Lit|Body0], Body).
 
 %   candidates: the atoms of the positive examples that mention a goal's
-%   constant, with those constants replaced by their placeholders.
+%   constant, with those constants replaced by their placeholders; for a
+%   goal without objects, every atom of them.
 candidates(Pos, Cands) :-
     findall(L, ( member(Vals-S, Pos), member(A, S), lift(A, Vals, L) ), Cands0),
     sort(Cands0, Cands).
@@ -100,7 +129,7 @@ candidates(Pos, Cands) :-
 lift(A, Vals, L) :-
     A =.. [F|Args],
     maplist(lift_arg(Vals), Args, LArgs0),
-    LArgs0 \== Args,                           % it must speak of a goal's object
+    ( Vals == [] -> true ; LArgs0 \== Args ),  % it must speak of a goal's object, if any
     (   LArgs = LArgs0
     ;   maplist([X, Y]>>( X = '$x'(_) -> Y = X ; Y = '$any' ), LArgs0, LArgs),
         LArgs \== LArgs0

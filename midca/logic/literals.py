@@ -13,7 +13,7 @@ import clingo
 
 
 class Literal(str):
-    """A literal's text, `on(a,b)` or `not(on(a,b))`, with its atom and sign."""
+    """A literal's text, `p(a,b)` or `not(p(a,b))`, with its atom and sign."""
 
     __slots__ = ()
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable
 
+from midca.errors import KbError
 from midca.logic import prolog
 from midca.logic.domain import joined
 
@@ -91,7 +92,10 @@ class Vocabulary:
 
     def set_parameter(self, name: str, value) -> None:
         """Set a parameter; KbError (from Prolog's error) names what is wrong with the value."""
-        self._once("agent_set_parameter(M, N, V)", N=name, V=value)
+        try:
+            self._once("agent_set_parameter(M, N, V)", N=name, V=value)
+        except prolog.QueryError as e:
+            raise KbError(str(e)) from None
 
     # -- the world ------------------------------------------------------------------------
     def chances(self, state: Iterable[str], cycle: int) -> list[tuple[float, list[str]]]:
@@ -104,10 +108,13 @@ class Vocabulary:
         """The atoms of a state that the robot's view cannot tell (not perceivable/1)."""
         return frozenset(self._once("robot_unseen(M, S, K)", S=list(state))["K"])
 
-    def perceived(self, poses: dict[str, list[float]], held: Iterable[str]) -> frozenset:
-        """The atoms the domain's perceived/3 makes of a view: poses by name, names held."""
+    def perceived(self, unseen: Iterable[str], poses: dict[str, list[float]],
+                  held: Iterable[str]) -> frozenset:
+        """The atoms the domain's perceived/3 makes of a view (poses by name, names held), in
+        the state of what the robot does not see (`unseen`: the types, say)."""
         view = [[name, *xyz] for name, xyz in sorted(poses.items())]
-        return frozenset(self._once("robot_perceived(M, P, H, A)", P=view, H=list(held))["A"])
+        return frozenset(self._once("robot_perceived(M, S, P, H, A)", S=joined(unseen), P=view,
+                                    H=list(held))["A"])
 
     def skills(self, state: Iterable[str], action: str) -> list:
         """The robot skills ([name, args]) that carry an action out ([]: none needed)."""
@@ -116,3 +123,41 @@ class Vocabulary:
     def pieces(self, state: Iterable[str]) -> list[list]:
         """[name, shape, width, height, colour] of each piece robot_piece/5 describes."""
         return self._once("robot_pieces(M, S, P)", S=joined(state))["P"]
+
+
+AGENT_CLAUSES = ("scheduled_goal/2", "exogenous_goal/2", "strategy/2", "goal_value/2", "tally/2",
+                 "chance/3", "learned_goal/1")      # a domain that has one is meant to run
+
+
+def agent_findings(domain) -> list:
+    """What `midca check` says about running a domain as an agent: the checks of agent.pl at
+    their lines, and, for a domain meant to run (it has problems/start.pl or an agent's
+    clause), what is missing for that, at the domain's folder."""
+    from midca.errors import Finding
+    from midca.logic.domain import START, Problem, _findings
+    from midca.errors import KbError
+    found = _findings(prolog.once("agent_lint(M, F)", M=domain.module)["F"])
+    start = domain.folder / START
+    defined = set(prolog.once("findall(_T, (member(_T, Ts), term_string(_PI, _T), "
+                              "current_predicate(M:_PI)), Ds)", M=domain.module, Ts=list(AGENT_CLAUSES))["Ds"])
+    if not start.is_file() and not defined:
+        return found                               # a domain for planning, not for the agent
+    where = str(domain.folder)
+    goal = ()
+    if start.is_file():
+        try:
+            goal = Problem.load(start).goal
+        except KbError as e:
+            return found + e.findings
+    else:
+        found.append(Finding(where, 0, f"no {START}: `midca run` needs a start problem "
+                                       "(or --problem FILE)", "warning"))
+    schedule, _ = Vocabulary(domain).schedule()
+    if not schedule and "exogenous_goal/2" not in defined and not goal:
+        found.append(Finding(where, 0, "nothing gives the agent a goal: declare scheduled_goal/2 "
+                                       f"or exogenous_goal/2, or give {START} a goal/1"))
+    tasks = domain.describe()["tasks"]
+    if "achieve/1" not in tasks:
+        found.append(Finding(where, 0, "no method for achieve/1: the htn planner cannot plan for "
+                                       "the agent's goals (the asp planner can)", "warning"))
+    return found

@@ -97,6 +97,15 @@ picture(Lines) :-
                     findall(Ch, ( member(X, Xs), cell_char(c(X, Y), Ch) ), Chs),
                     atomic_list_concat(Chs, ' ', Line) ), Lines).
 
+%!  pictured(+Atom) is semidet.
+%   What the picture shows: the whole state.
+pictured(cell(_)).
+pictured(direction(_)).
+pictured(adjacent(_, _, _)).
+pictured(quicksand(_)).
+pictured(at(_)).
+pictured(trapped).
+
 cell_char(C, Ch) :-
     (   at(C) -> ( trapped -> Ch = 'T' ; Ch = 'W' )
     ;   quicksand(C) -> Ch = '~'

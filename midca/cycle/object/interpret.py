@@ -9,7 +9,7 @@ calls for, from each goal source of the strategy:
 
   exogenous     the domain's schedule (scheduled_goal/2, or the start
                 problem's goal), given one at a time, and its exogenous_goal/2
-  learned       the learned rules (learned_goal/1) that fire in the state
+  learned       the learned rules (learned_goal/1) that hold in the state
   explanation   the goals the best explanation of the history calls for
 """
 from __future__ import annotations
@@ -48,7 +48,8 @@ class Interpret(Phase):
                 out["unexplained"] = [list(u) for u in explanations.unexplained]
                 if explanations:
                     best = explanations[0]
-                    out["explanation"] = {"hypotheses": [h for h, _ in best.hypotheses],
+                    out["explanation"] = {"cycles": [e.cycle for e in history],
+                                          "hypotheses": [h for h, _ in best.hypotheses],
                                           "events": [[c, e] for c, e, _ in best.events]}
         out["formulated"] = beta(state, mem, ctx, explanations)
         return out
@@ -81,9 +82,9 @@ def exogenous(state, mem, ctx, _explanations) -> Iterable[Candidate]:
 
 
 def learned(state, mem, ctx, _explanations) -> Iterable[Candidate]:
-    """The learned rules that fire in this state."""
+    """The goals of the learned rules that hold in this state."""
     for goal in ctx.vocabulary.learned(state):
-        yield goal, "learned rule", "a learned rule fires in this state", None
+        yield goal, "learned rule", "a learned rule holds in this state", None
 
 
 def explained(state, mem, ctx, explanations) -> Iterable[Candidate]:

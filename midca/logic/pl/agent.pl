@@ -21,14 +21,17 @@
             agent_read_experiment/2, % +File, -Experiment
                                      % On a robot
             robot_unseen/3,          % +Module, +State, -Kept
-            robot_perceived/4,       % +Module, +Poses, +Held, -Atoms
+            robot_perceived/5,       % +Module, +State, +Poses, +Held, -Atoms
             robot_skills_of/4,       % +Module, +State, +Action, -Skills
-            robot_pieces/3           % +Module, +State, -Pieces
+            robot_pieces/3,          % +Module, +State, -Pieces
+                                     % Checks
+            agent_lint/2             % +Module, -Findings
           ]).
 :- use_module(library(apply)).
 :- use_module(library(error)).
 :- use_module(library(lists)).
 :- use_module(library(yall)).
+:- use_module(midca_pl(source), [collect_findings/2, note/5, source/5]).
 :- use_module(midca_pl(state), [kb_set_state/3]).
 :- use_module(midca_pl(util), [term_text/2, text_term/2, message_text/2]).
 
@@ -300,8 +303,8 @@ agent_set_parameter(M, Name0, Value0) :-
     ;   existence_error(parameter, Name)
     ),
     text_term(Value0, Value1),
+    must_be(Type, Value1),
     coerce(Type, Value1, Value),
-    must_be(Type, Value),
     retractall(M:param(Name, _)),
     assertz(M:param(Name, Value)).
 
@@ -403,13 +406,15 @@ unseen(M, Text) :-
     text_term(Text, A),
     \+ user(M, perceivable/1, perceivable(A)).
 
-%!  robot_perceived(+Module, +Poses, +Held, -Atoms) is det.
+%!  robot_perceived(+Module, +State, +Poses, +Held, -Atoms) is det.
 %
 %   Atoms (texts) are what the domain's perceived(Poses, Held, Atoms) makes
-%   of a view: Poses a list of [Name, X, Y, Z] (metres), Held the names of
-%   the pieces held.  Names arrive as texts and are made atoms.
+%   of a view in State (what the robot cannot see, such as the types):
+%   Poses a list of [Name, X, Y, Z] (metres), Held the names of the pieces
+%   held.  Names arrive as texts and are made atoms.
 
-robot_perceived(M, Poses0, Held0, Atoms) :-
+robot_perceived(M, State, Poses0, Held0, Atoms) :-
+    kb_set_state(M, State, _),
     maplist([[N0, X, Y, Z], pose(N, X, Y, Z)]>>atom_of(N0, N), Poses0, Poses),
     maplist(atom_of, Held0, Held),
     (   user(M, perceived/3, perceived(Poses, Held, Atoms0)) -> true
@@ -448,4 +453,55 @@ robot_pieces(M, State, Pieces) :-
                 ( user(M, robot_piece/5, robot_piece(N, S, W, H, C)),
                   term_text(N, NT), term_text(S, ST), term_text(C, CT) ), Pieces)
     ;   Pieces = []
+    ).
+
+
+                 /*******************************
+                 *             CHECKS           *
+                 *******************************/
+
+%!  agent_lint(+Module, -Findings) is det.
+%
+%   Findings (as kb_load/4's) about the agent's clauses of Module that
+%   loading cannot see: a parameter whose type or default is wrong, a
+%   strategy naming an unknown goal source, a tally that counts neither
+%   achieved goals nor events or bears the name of a summary field, a
+%   schedule that is neither repeat nor once.  The arities are checked
+%   when the domain is loaded.
+
+agent_lint(M, Findings) :-
+    collect_findings(forall(source(M, C, File, Line, _), ignore(lint_clause(C, File, Line))),
+                     Findings).
+
+lint_clause(parameter(N, T, D, Doc), File, Line) :-
+    (   \+ atom(N)
+    ->  note(error, File, Line, "parameter/4: the name ~q is not an atom", [N])
+    ;   \+ catch(is_of_type(T, D), _, fail)
+    ->  (   catch(is_of_type(T, D), E, true), nonvar(E)
+        ->  note(error, File, Line, "parameter ~w: ~q is not a type of library(error) (such as between(0.0,1.0), nonneg, positive_integer, atom, boolean, oneof(List))", [N, T])
+        ;   note(error, File, Line, "parameter ~w: its default ~q is not of its type ~q", [N, D, T])
+        )
+    ;   \+ ( string(Doc) ; atom(Doc) )
+    ->  note(error, File, Line, "parameter ~w: the documentation (4th argument) must be a string", [N])
+    ).
+lint_clause(strategy(N, Sources), File, Line) :-
+    (   \+ is_list(Sources)
+    ->  note(error, File, Line, "strategy ~w: the goal sources must be a list", [N])
+    ;   member(S, Sources), \+ memberchk(S, [exogenous, learned, explanation])
+    ->  note(error, File, Line, "strategy ~w: unknown goal source ~q (known: exogenous, learned, explanation)", [N, S])
+    ).
+lint_clause((tally(N, W) :- _), File, Line) :- lint_tally(N, W, File, Line).
+lint_clause(tally(N, W), File, Line) :- lint_tally(N, W, File, Line).
+lint_clause(schedule(S), File, Line) :-
+    \+ memberchk(S, [repeat, once]),
+    note(error, File, Line, "schedule/1 is schedule(repeat) or schedule(once), not ~q", [S]).
+
+lint_tally(N, W, File, Line) :-
+    (   \+ atom(N)
+    ->  note(error, File, Line, "tally/2: the name ~q is not an atom", [N])
+    ;   memberchk(N, [domain, score, counters, cycles, strategy, meta, parameters, planner,
+                      goals, meta_actions, unexplained, actions, events])
+    ->  note(error, File, Line, "tally ~w: a run's summary has a field of that name already; choose another", [N])
+    ;   \+ ( nonvar(W), ( W = achieved(_) ; W = event(_) ) )
+    ->  note(error, File, Line, "tally ~w: it counts achieved(Goal) or event(Event), not ~q", [N, W])
     ).

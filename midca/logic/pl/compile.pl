@@ -62,6 +62,28 @@ expected_arity(event, [4]).
 expected_arity(method, [3, 4]).
 expected_arity(predicate, [1]).
 expected_arity(cost, [2]).
+% the agent's vocabulary (agent.pl)
+expected_arity(scheduled_goal, [2]).
+expected_arity(schedule, [1]).
+expected_arity(exogenous_goal, [2]).
+expected_arity(learned_goal, [1]).
+expected_arity(goal_priority, [2]).
+expected_arity(weaker_goal, [2]).
+expected_arity(strategy, [2]).
+expected_arity(default_strategy, [1]).
+expected_arity(goal_value, [2]).
+expected_arity(achieved_effects, [3]).
+expected_arity(tally, [2]).
+expected_arity(parameter, [4]).
+expected_arity(chance, [3]).
+% drawing, and the robot
+expected_arity(stacks, [1]).
+expected_arity(picture, [1]).
+expected_arity(pictured, [1]).
+expected_arity(perceivable, [1]).
+expected_arity(perceived, [3]).
+expected_arity(robot_skills, [2]).
+expected_arity(robot_piece, [5]).
 
 clause_head((H :- _), H) :- !.
 clause_head(H, H).

@@ -36,7 +36,8 @@
               agent_weaker/4, agent_strategies/3, agent_value/4, agent_achieved_effects/5,
               agent_tallies/2, agent_counted/5, agent_init_parameters/1, agent_parameters/2,
               agent_set_parameter/3, agent_chances/4, agent_read_experiment/2,
-              robot_unseen/3, robot_perceived/4, robot_skills_of/4, robot_pieces/3
+              robot_unseen/3, robot_perceived/5, robot_skills_of/4, robot_pieces/3,
+              agent_lint/2
             ]).
 :- reexport(midca_pl(util),                     % Atoms as text
             [ term_text/2                       % ?Term, ?Text

@@ -1,20 +1,20 @@
-"""Pictures in text: states drawn as towers, side by side."""
+"""Pictures in text: states drawn as stacks on a table, side by side."""
 from __future__ import annotations
 
 
-def draw_towers(towers: list[list[str]]) -> list[str]:
-    """Lines that draw towers (lists bottom first) standing on a table, ordered by bottom piece."""
-    if not towers:
+def draw_stacks(stacks: list[list[str]]) -> list[str]:
+    """Lines that draw stacks (lists bottom first) standing on a table, ordered by bottom piece."""
+    if not stacks:
         return ["(nothing on the table)"]
-    towers = sorted(towers, key=lambda t: t[0])
-    width = max(len(b) for t in towers for b in t) + 2
-    height = max(map(len, towers))
+    stacks = sorted(stacks, key=lambda t: t[0])
+    width = max(len(b) for t in stacks for b in t) + 2
+    height = max(map(len, stacks))
     rows = []
     for level in range(height - 1, -1, -1):
         cells = [f"[{t[level]}]".center(width + 1) if level < len(t) else " " * (width + 1)
-                 for t in towers]
+                 for t in stacks]
         rows.append(" ".join(cells).rstrip())
-    rows.append("=" * ((width + 2) * len(towers)))
+    rows.append("=" * ((width + 2) * len(stacks)))
     return rows
 
 
