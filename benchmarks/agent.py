@@ -1,65 +1,137 @@
-"""The agent's speed: milliseconds per object-level cycle, and the wall time of the fire sweep.
+"""The agent's speed against an earlier commit of midca, side by side in one run.
 
-Runs the arsonist experiment (gda, fire probability 0.3, 75 cycles) over
-several seeds with the meta level off and on, in this one process, and
-prints the medians and their ratio; then times `midca experiment fire`'s
-grid (10 probabilities x 3 strategies x SEEDS seeds) on --jobs processes.
+Milliseconds per object-level cycle in the arsonist experiment (gda, fire probability
+0.3, 75 cycles, seeds 0..S-1), with the meta level off and on, for this checkout and for
+a baseline commit (default b5cdf1d, the last before the agent's vocabulary moved into
+the logic files).  Each is measured in a process of its own (each embeds its own
+SWI-Prolog), in rounds that alternate between the two so that a busy machine slows both
+alike; the medians over all rounds and their ratio are printed.  With --sweep, the wall
+time of the whole Figure 4 grid (300 runs on --jobs processes) too.
 
-The original MIDCA cannot run here (its code is not part of this project);
-the notes measured it at 10-14 ms a cycle and about 6 minutes for the grid
-on this machine, which the last lines print for comparison, as quoted.
+The baseline is checked out with `git worktree` into a temporary folder and run from this
+checkout's .venv (its Python packages are the same), never installed.
 
     .venv/bin/python benchmarks/agent.py
-    .venv/bin/python benchmarks/agent.py --seeds 3 --no-sweep
+    .venv/bin/python benchmarks/agent.py --rounds 5 --sweep --json
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
 
-from midca.agent import Agent
-from midca import experiment
+ROOT = Path(__file__).resolve().parent.parent
+BASELINE = "b5cdf1d"
 
-
-def ms_per_cycle(meta: bool, seeds: int, cycles: int = 75) -> list[float]:
+MEASURE = """
+import json, sys, time
+seeds, old = int(sys.argv[1]), sys.argv[2] == "old"
+if old:
+    from midca.agent import Agent
+    make = lambda seed, meta: Agent.for_scenario("arsonist", strategy="gda", fire_prob=0.3,
+                                                 seed=seed, meta=meta)
+else:
+    from midca.cycle.agent import Agent
+    make = lambda seed, meta: Agent.for_domain("arsonist", "gda", seed, meta=meta,
+                                               settings={"fire_probability": 0.3})
+make(0, True).run(3)                                   # load and ground once
+out = {}
+for meta in (False, True):
     times = []
     for seed in range(seeds):
-        agent = Agent.for_scenario("arsonist", strategy="gda", fire_prob=0.3, seed=seed, meta=meta)
+        agent = make(seed, meta)
         started = time.perf_counter()
-        agent.run(cycles)
-        times.append((time.perf_counter() - started) / cycles * 1000)
-    return times
+        agent.run(75)
+        times.append((time.perf_counter() - started) / 75 * 1000)
+    out["on" if meta else "off"] = times
+print(json.dumps(out))
+"""
+
+
+def baseline_path(rev: str) -> Path:
+    """A folder whose `midca` package is the baseline's, laid out as an install would."""
+    base = Path(tempfile.gettempdir()) / f"midca-baseline-{rev}"
+    tree, package = base / "tree", base / "path"
+    if not (package / "midca").is_dir():
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--force", "--detach", str(tree), rev],
+                       check=True, capture_output=True)
+        package.mkdir(parents=True, exist_ok=True)
+        (package / "midca").symlink_to(tree / "midca")
+        for sub in ("planners", "explain", "robot", "kb"):       # pyproject.toml's package-dir
+            link = tree / "midca" / sub
+            if not link.exists():
+                link.symlink_to(tree / sub)
+    return package
+
+
+def measure(which: str, seeds: int, path: Path | None) -> dict:
+    env = dict(os.environ)
+    if path is not None:
+        env["PYTHONPATH"] = str(path)
+    r = subprocess.run([sys.executable, "-c", MEASURE, str(seeds), which], capture_output=True,
+                       text=True, env=env, cwd=tempfile.gettempdir(), check=False)
+    if r.returncode:
+        raise SystemExit(f"the {which} agent failed: {r.stderr.strip().splitlines()[-1:]}")
+    return json.loads(r.stdout)
+
+
+def sweep(which: str, jobs: int, path: Path | None) -> float:
+    env = dict(os.environ)
+    out = Path(tempfile.mkdtemp(prefix=f"midca-sweep-{which}-"))
+    if which == "old":
+        env["PYTHONPATH"] = str(path)
+        args = ["experiment", "fire", "--jobs", str(jobs), "--out", str(out)]
+    else:
+        args = ["experiment", "arsonist", "fire", "--jobs", str(jobs), "--out", str(out)]
+    started = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "midca", *args], env=env, cwd=tempfile.gettempdir(),
+                   check=True, capture_output=True)
+    return time.perf_counter() - started
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--baseline", default=BASELINE, help=f"the commit to compare with (default {BASELINE})")
     p.add_argument("--seeds", type=int, default=10, help="runs per measurement (default 10)")
+    p.add_argument("--rounds", type=int, default=3, help="alternating rounds (default 3)")
+    p.add_argument("--sweep", action="store_true", help="time the Figure 4 grid too")
     p.add_argument("--jobs", type=int, default=2, help="processes for the sweep (default 2)")
-    p.add_argument("--no-sweep", action="store_true", help="skip the sweep")
     p.add_argument("--json", action="store_true")
     args = p.parse_args(argv)
-    Agent.for_scenario("arsonist").run(3)                        # warm: load and ground once
-    off = statistics.median(ms_per_cycle(False, args.seeds))
-    on = statistics.median(ms_per_cycle(True, args.seeds))
-    result = {"ms_per_cycle_meta_off": off, "ms_per_cycle_meta_on": on, "meta_cost_ratio": on / off}
-    if not args.no_sweep:
-        started = time.perf_counter()
-        runs = experiment.run_grid(10, args.jobs, 75, True)
-        result.update(sweep_seconds=time.perf_counter() - started, sweep_runs=len(runs), jobs=args.jobs)
+    old_path = baseline_path(args.baseline)
+    times = {(w, m): [] for w in ("new", "old") for m in ("off", "on")}
+    for _ in range(args.rounds):
+        for which, path in (("new", None), ("old", old_path)):
+            for meta, values in measure(which, args.seeds, path).items():
+                times[(which, meta)] += values
+    med = {k: statistics.median(v) for k, v in times.items()}
+    result = {"baseline": args.baseline, "seeds": args.seeds, "rounds": args.rounds,
+              **{f"ms_per_cycle_{w}_meta_{m}": v for (w, m), v in med.items()},
+              "ratio_meta_off": med[("new", "off")] / med[("old", "off")],
+              "ratio_meta_on": med[("new", "on")] / med[("old", "on")]}
+    if args.sweep:
+        result["sweep_seconds_new"] = sweep("new", args.jobs, None)
+        result["sweep_seconds_old"] = sweep("old", args.jobs, old_path)
+        result["ratio_sweep"] = result["sweep_seconds_new"] / result["sweep_seconds_old"]
     if args.json:
         print(json.dumps(result, indent=2))
         return 0
-    print(f"ms per object-level cycle (gda, p=0.3, 75 cycles, median of {args.seeds} seeds)")
-    print(f"  meta level off  {off:6.2f}")
-    print(f"  meta level on   {on:6.2f}   ({on / off:.2f}x the cost of off)")
-    if "sweep_seconds" in result:
-        print(f"fire sweep: {result['sweep_runs']} runs of 75 cycles in {result['sweep_seconds']:.1f} s "
-              f"on {args.jobs} processes")
-    print("the original, as quoted in shared/notes (not run here): 10-14 ms a cycle, about 6 min "
-          f"for its grid; ratio to midca with meta on: {10 / on:.0f}-{14 / on:.0f}x")
+    n = args.seeds * args.rounds
+    print(f"ms per object-level cycle (arsonist, gda, p = 0.3, 75 cycles; median of {n} runs, "
+          f"{args.rounds} alternating rounds)")
+    print(f"  {'':14} {'this checkout':>14} {args.baseline:>10} {'ratio':>7}")
+    for m in ("off", "on"):
+        print(f"  meta level {m:<3} {med[('new', m)]:14.2f} {med[('old', m)]:10.2f} "
+              f"{med[('new', m)] / med[('old', m)]:6.2f}x")
+    if args.sweep:
+        print(f"Figure 4 grid, 300 runs on {args.jobs} processes: {result['sweep_seconds_new']:.1f} s "
+              f"against {result['sweep_seconds_old']:.1f} s ({result['ratio_sweep']:.2f}x)")
     return 0
 
 

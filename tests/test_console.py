@@ -5,21 +5,22 @@ import json
 
 import pytest
 
-from midca.agent import Agent
-from midca.console import Console
+from midca.cycle.agent import Agent
+from midca.ui.console import Console
 
 from conftest import midca
 
 
 @pytest.fixture
 def console():
-    return Console(Agent.for_scenario("arsonist", strategy="gda", fire_prob=0.0, seed=0))
+    return Console(Agent.for_domain("arsonist", "gda", settings={"fire_probability": 0}))
 
 
 def test_enter_runs_one_phase_at_a_time(console):
-    assert console.handle("") == "cycle 1 perceive: " + json.dumps({"atoms": 18, "discrepancy": None})
-    second = console.handle("")
-    assert second.startswith("cycle 1 interpret:") and "tower goal 1" in second
+    assert console.handle("") == "cycle 1 simulate: " + json.dumps({"events": []})
+    assert console.handle("") == "cycle 1 perceive: " + json.dumps({"atoms": 18})
+    third = console.handle("")
+    assert third.startswith("cycle 1 interpret:") and "scheduled goal 1" in third
 
 
 def test_skip_show_goals_and_memory(console):
@@ -37,7 +38,7 @@ def test_change_the_world_and_ask_why(console):
     assert console.handle("change +onfire(a)") == "changed the world: +onfire(a)"
     console.handle("skip 1")
     assert console.handle("explain") == ("cycle 3: formulated not(onfire(a)) because "
-                                         "explanation: accident(a) explains onfire(a)")
+                                         "explanation: catchfire(a)@3 explains onfire(a)")
     assert console.handle("change +onfier(a)").startswith("bad atom onfier(a): unknown predicate")
 
 
@@ -50,7 +51,7 @@ def test_goals_for_graphviz(console, tmp_path):
 
 def test_meta_switch_and_bad_commands(console):
     assert console.handle("meta off") == "meta level off"
-    assert console.agent.metalevel.enabled is False
+    assert console.agent.meta is False
     assert console.handle("meta maybe") == "meta on|off"
     assert console.handle("skp 3") == "unknown command 'skp'; type help for the commands"
     assert console.handle("skip -1") == "skip N: N must be at least 1"
@@ -58,8 +59,18 @@ def test_meta_switch_and_bad_commands(console):
     assert console.handle("quit") is None
 
 
+def test_help_comes_from_the_commands_docstrings(console):
+    listing = console.handle("help").splitlines()
+    assert listing[0] == "commands (Enter alone runs the next phase):"
+    named = [line.split()[0] for line in listing[1:]]
+    assert named == ["skip", "show", "memory", "trace", "goals", "change", "meta", "explain", "help", "quit"]
+    assert console.handle("help skip") == "skip [N]: run N whole cycles (default 1)."
+    assert console.handle("help skp") == "unknown command 'skp'; type help for the commands"
+    assert console.handle("exit") is None and console.handle("q") is None
+
+
 def test_console_through_the_command(tmp_path):
-    r = midca("console", "--fire-prob", "0", cwd=tmp_path, timeout=60)
+    r = midca("console", "--set", "fire_probability=0", cwd=tmp_path, timeout=60)
     assert r.returncode == 0          # standard input is empty: the console ends at once
 
 
@@ -73,7 +84,11 @@ def test_trace_command_summarises_and_filters(tmp_path):
     assert plans.stdout.count("\n") == 1 and '"plan": ["unstack(d,b)"' in plans.stdout
     none = midca("trace", "t.jsonl", "--cycle", "99", cwd=tmp_path)
     assert none.returncode == 1 and none.stdout == ""
+    first = (tmp_path / "t.jsonl").read_text().splitlines()[0]
     bad = tmp_path / "bad.jsonl"
-    bad.write_text("{}\nnot json\n")
+    bad.write_text(f"{first}\nnot json\n")
     r = midca("trace", str(bad), cwd=tmp_path)
     assert r.returncode == 2 and "bad.jsonl:2: not a trace record" in r.stderr
+    bad.write_text("{}\n")                          # JSON, but no record
+    r = midca("trace", str(bad), cwd=tmp_path)
+    assert r.returncode == 2 and "bad.jsonl:1: not a trace record" in r.stderr

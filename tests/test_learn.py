@@ -1,9 +1,9 @@
 """The learner: FOIL-style goal rules from labelled example states."""
 from __future__ import annotations
 
-from midca import prolog
-from midca.agent import Agent
-from midca.domain import domains_root
+from midca.logic import prolog
+from midca.cycle.agent import Agent
+from midca.logic.domain import domains_root
 
 from conftest import midca
 
@@ -51,3 +51,27 @@ def test_midca_learn_never_overwrites_a_hand_written_file(domain_copy, tmp_path)
     r = midca("learn", str(folder), cwd=tmp_path)
     assert r.returncode == 2 and "not written by midca learn" in r.stderr
     assert (folder / "learned.pl").read_text().startswith("% mine")
+
+
+def test_a_goal_without_objects_is_learned():
+    examples = domains_root() / "gridworld" / "examples" / "trapped.pl"
+    assert learn(examples) == ["learned_goal(not(trapped)) :-\n    trapped."]
+
+
+def test_midca_learn_says_why_it_learns_nothing(domain_copy, tmp_path):
+    folder = domain_copy("gridworld")
+    (folder / "learned.pl").unlink(missing_ok=True)
+    (folder / "examples" / "trapped.pl").write_text(
+        "example(pos, not(trapped), [at(c(1,1))]).\nexample(neg, not(trapped), [at(c(1,1))]).\n"
+        "example(neg, at(c(2,2)), [at(c(1,1))]).\n")
+    r = midca("learn", str(folder), cwd=tmp_path)
+    assert r.returncode == 1 and r.stdout == ""
+    assert r.stderr.splitlines()[:2] == [
+        "midca learn: no rule for at(A): no positive example to learn from",
+        "midca learn: no rule for not(trapped): no atom of the examples' states tells the "
+        "positive examples from the negative ones"]
+    (folder / "examples" / "trapped.pl").write_text("% nothing yet\n")
+    r = midca("learn", str(folder), cwd=tmp_path)
+    assert r.returncode == 1
+    assert r.stderr.splitlines()[0] == ("midca learn: no rule: the example files hold no "
+                                        "example(Label, Goal, State) fact")

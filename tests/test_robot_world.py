@@ -16,8 +16,8 @@ import pytest
 os.environ["CYCLONEDDS_URI"] = "file://" + str(importlib.resources.files("midca.robot")
                                                / "cyclonedds-loopback.xml")
 
-from midca.agent import Agent  # noqa: E402
-from midca.domain import Problem  # noqa: E402
+from midca.cycle.agent import Agent  # noqa: E402
+from midca.logic.domain import Problem  # noqa: E402
 from midca.robot import transport as t  # noqa: E402
 from midca.robot import world as robot_world  # noqa: E402
 from midca.robot.world import RobotLost, RobotWorld, parse_feedback, parse_view  # noqa: E402
@@ -259,6 +259,7 @@ def test_perceive_writes_the_inbox_into_memory(link, arsonist):
     robot, world = link
     agent = Agent(arsonist, world, strategy="exogenous", meta=False)
     robot.view(START, HOLDING_D)
+    assert agent.step()[0] == "simulate"                         # the robot's world has no events
     name, outputs = agent.step()
     assert name == "perceive"
     assert agent.memory.get("inbox") == {"/robot/objects": [START, HOLDING_D]}
@@ -269,8 +270,9 @@ def test_perceive_writes_the_inbox_into_memory(link, arsonist):
 
 
 def test_perceive_in_the_built_in_world_has_an_empty_inbox():
-    agent = Agent.for_scenario("arsonist", fire_prob=0.0, seed=0)
+    agent = Agent.for_domain("arsonist", settings={"fire_probability": 0})
     agent.memory.set("inbox", {"stale": [1]})
+    agent.step()
     name, outputs = agent.step()
     assert name == "perceive" and agent.memory.get("inbox") == {}
     assert "messages" not in outputs

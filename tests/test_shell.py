@@ -9,8 +9,8 @@ import time
 
 import pytest
 
-from midca.domain import Domain, domains_root
-from midca.shell import ExplainShell, split_atoms
+from midca.logic.domain import Domain, domains_root
+from midca.ui.shell import ExplainShell, split_atoms
 
 from conftest import MIDCA, edit, line_of
 
@@ -25,21 +25,20 @@ def shell(arsonist):
 
 def test_a_session_explains_and_formulates_goals(shell):
     assert shell.handle(f"load {START}") == f"loaded {START}: 18 atoms, 0 earlier discrepancies"
-    assert shell.handle("expect clear(c)") == "expected: clear(c)"
-    assert shell.handle("observe not(clear(c))") == "observed: not(clear(c))"
+    assert shell.handle("expect not(onfire(c))") == "expected: not(onfire(c))"
+    assert shell.handle("observe onfire(c)") == "observed: onfire(c)"
     answer = shell.handle("explain")
-    assert answer.splitlines()[:5] == ["observed not(clear(c)): contradiction", "",
-                                       "1. cost 2: accident(c)",
-                                       "   not(clear(c))   by fire_blocks(c)",
-                                       "     onfire(c)   by accidental_fire(c)"]
-    assert "2. cost 3: at_work(arsonist), lit(arsonist,c)" in answer
+    assert answer.splitlines()[:4] == ["observed onfire(c): contradiction", "",
+                                       "1. cost 2: catchfire(c)",
+                                       "   onfire(c)   by the event catchfire(c), cost 2"]
+    assert "2. cost 3: at_work(arsonist), lightonfire(arsonist,c)" in answer
     assert shell.handle("goals") == ("1. cost 2: not(onfire(c)) (priority 2)\n"
                                      "2. cost 3: not(free(arsonist)) (priority 3)")
 
 
 def test_changing_the_state_changes_the_explanations(shell):
     shell.handle(f"load {START}")
-    shell.handle("observe not(clear(c))")
+    shell.handle("observe onfire(c)")
     assert shell.handle("-free(arsonist)") == "removed free(arsonist)"
     assert "at_work" not in shell.handle("explain")          # no arsonist at large any more
     assert shell.handle("+free(arsonist)") == "added free(arsonist)"
@@ -48,16 +47,22 @@ def test_changing_the_state_changes_the_explanations(shell):
 
 def test_why_explains_one_atom(shell):
     shell.handle(f"load {START}")
-    answer = shell.handle("why not(clear(a))")
-    assert "not(clear(a))   by fire_blocks(a)" in answer and "accident(a)" in answer
+    answer = shell.handle("why onfire(a)")
+    assert "onfire(a)   by the event catchfire(a), cost 2" in answer and "at_work(arsonist)" in answer
 
 
 def test_patterns_and_abducibles_name_their_lines(shell):
     abducibles = shell.handle("abducibles").splitlines()
-    assert abducibles[0] == f"explain.lp:{line_of(PATTERNS, '^abducible[(]accident')}: abducible(accident(X),2) :- piece(X)"
+    assert abducibles[0] == (f"explain.lp:{line_of(PATTERNS, '^abducible[(]catchfire')}: "
+                             "abducible(catchfire(X),2) :- event(catchfire(X))")
     assert len(abducibles) == 3
-    line = line_of(PATTERNS, "^cause[(]fire_blocks")
-    assert f"explain.lp:{line}: cause(fire_blocks(X),neg(clear(X))) :- block(X)" in shell.handle("patterns")
+    line = line_of(PATTERNS, "^requires[(]lightonfire")
+    assert (f"explain.lp:{line}: requires(lightonfire(P,X),at_work(P)) :- event(lightonfire(P,X))"
+            in shell.handle("patterns"))
+    events = shell.handle("events").splitlines()
+    domain = domains_root() / "arsonist" / "domain.pl"
+    assert events[0].endswith(f"domain.pl:{line_of(domain, '^event[(]catchfire')}: catchfire/1 adds "
+                              "onfire/1, deletes nothing")
 
 
 def test_a_bad_line_gets_one_clear_line(shell):
@@ -75,15 +80,16 @@ def test_reload_takes_edits_and_keeps_the_last_good_knowledge_base(domain_copy):
     folder = domain_copy("arsonist")
     sh = ExplainShell(Domain.load(folder))
     sh.handle(f"load {START}")
-    sh.handle("observe not(clear(c))")
+    sh.handle("observe onfire(c)")
     patterns = folder / "explain.lp"
-    edit(patterns, ("abducible(accident(X), 2)", "abducible(accident(X), 7)"))
+    edit(patterns, ("abducible(catchfire(X), 2)", "abducible(catchfire(X), 7)"))
     assert sh.handle("reload") == f"reloaded {folder}"
     assert "1. cost 3: at_work(arsonist)" in sh.handle("explain")      # the accident costs more now
-    edit(patterns, ("abducible(accident(X), 7) :- piece(X).", "abducible(accident(X), 7) :- piece(X)"))
+    edit(patterns, ("abducible(catchfire(X), 7) :- event(catchfire(X)).",
+                    "abducible(catchfire(X), 7) :- event(catchfire(X))"))
     answer = sh.handle("reload").splitlines()
     assert answer[-1] == "kept the last good knowledge base"
-    where = f"explain.lp:{line_of(patterns, '^abducible[(]accident') + 1}"     # found on the next line
+    where = f"explain.lp:{line_of(patterns, '^abducible[(]catchfire') + 1}"    # found on the next line
     assert any(where in line and "syntax error" in line for line in answer), answer
     assert "1. cost 3: at_work(arsonist)" in sh.handle("explain")      # still the good one
 
@@ -92,8 +98,10 @@ def test_completion_offers_commands_predicates_and_objects(shell):
     shell.handle(f"load {START}")
     words = shell.words()
     assert {"explain", "observe", "onfire", "clear", "arsonist", "cellar", "d"} <= set(words)
-    assert [shell.complete("obs", i) for i in range(2)] == ["observe", None]
-    assert shell.complete("cel", 0) == "cellar"
+    # cmd.Cmd completes the first word of a line as a command (with its space), any later
+    # word from words().
+    assert shell.completenames("obs", "obs", 0, 3) == ["observe "]
+    assert shell.completedefault("cel", "observe not(cel", 12, 15) == ["cellar"]
 
 
 def test_split_atoms_keeps_arguments_together():
@@ -101,13 +109,13 @@ def test_split_atoms_keeps_arguments_together():
 
 
 def test_piped_session_through_the_command(tmp_path):
-    lines = ["observe not(clear(c))", "explian", "explain", "quit"]
+    lines = ["observe onfire(c)", "explian", "explain", "quit"]
     r = subprocess.run([str(MIDCA), "explain", "arsonist", "-i"], input="\n".join(lines) + "\n",
                        capture_output=True, text=True, cwd=tmp_path, timeout=60)
     assert r.returncode == 0, r.stderr
-    assert r.stdout.splitlines()[:2] == ["observed: not(clear(c))",
+    assert r.stdout.splitlines()[:2] == ["observed: onfire(c)",
                                          "unknown command 'explian'; type help for the commands"]
-    assert "1. cost 2: accident(c)" in r.stdout
+    assert "1. cost 2: catchfire(c)" in r.stdout
 
 
 def read_until(fd, text: str, seconds: float = 20) -> str:

@@ -1,0 +1,263 @@
+"""Domains and problems: logic files loaded into SWI-Prolog, errors as `file:line: message`.
+
+A domain is a folder under `kb/domains/` (or any folder) of Prolog files in
+the vocabulary of `kb/README.md`, and optionally ASP files.  `Domain.load`
+reads it into a Prolog module of its own; a state is a set of ground atoms,
+exchanged with Prolog as text in canonical Prolog syntax (`p(a,b)`).
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from importlib.resources import files
+from pathlib import Path
+from typing import Iterable
+
+from midca.logic import asp_check, prolog
+from midca.errors import Finding, KbError, UnknownDomain
+
+State = frozenset  # of atom texts, e.g. frozenset({"at(p1,hall)", "free_hands"})
+
+
+def domains_root() -> Path:
+    """The folder of the domains that ship with midca."""
+    return Path(str(files("midca.kb"))) / "domains"
+
+
+META = "meta"   # the meta level's knowledge: kb/meta/, loaded like a domain
+
+
+def shipped_domains() -> dict[str, Path]:
+    """The domain folders that ship with midca, by name: the domains under kb/domains/,
+    the scenarios under kb/scenarios/ (domains set up to show one behaviour, such as
+    broken-planner) and `meta`, the meta level's knowledge in kb/meta/."""
+    kb = domains_root().parent
+    found = {p.name: p for root in (kb / "domains", kb / "scenarios") if root.is_dir()
+             for p in root.iterdir() if p.is_dir() and not p.name.startswith(("_", "."))}
+    return {**found, META: kb / META}
+
+
+def known_domains() -> list[str]:
+    return sorted(shipped_domains())
+
+
+def resolve_domain(spec: str | os.PathLike) -> Path:
+    """A domain folder from a path, or from the name of a domain, scenario or `meta` that
+    ships with midca: the one resolver of `--domain` (and of its other name `--scenario`)."""
+    path = Path(spec)
+    if path.is_dir():
+        return path.resolve()
+    shipped = shipped_domains()
+    if str(spec) in shipped:
+        return shipped[str(spec)]
+    raise UnknownDomain(f"unknown domain {str(spec)!r}: not a folder, and not one of "
+                        f"{', '.join(sorted(shipped))}")
+
+
+def joined(state: Iterable[str]) -> str:
+    """A state as one Prolog list text: read in one go, four times faster than atom by atom."""
+    return "[" + ",".join(state) + "]"
+
+
+def _findings(dicts) -> list[Finding]:
+    return [Finding(str(d["file"]), int(d["line"]), str(d["message"]), str(d["severity"]))
+            for d in dicts]
+
+
+@dataclass
+class Domain:
+    """A loaded domain: its folder, its Prolog module and what loading found."""
+    name: str
+    folder: Path
+    module: str
+    findings: list[Finding] = field(default_factory=list)
+    cache: dict = field(default_factory=dict, compare=False, repr=False)   # what others derive once
+
+    @classmethod
+    def load(cls, spec: str | os.PathLike, strict: bool = True) -> "Domain":
+        """Load a domain; with `strict`, raise KbError when any file has an error."""
+        folder = resolve_domain(spec)
+        pl_files = sorted(str(p) for p in folder.glob("*.pl"))
+        if not pl_files:
+            raise KbError(f"{folder}: no Prolog files (*.pl): not a domain folder")
+        r = prolog.once("kb_load(N, Fs, M, Found)", N=folder.name, Fs=pl_files)
+        found = _findings(r["Found"])
+        patterns = sorted(folder.glob("*.lp"))
+        found += asp_check.check_files(patterns)
+        domain = cls(folder.name, folder, r["M"], sorted(found))
+        if strict and domain.errors:
+            domain.unload()
+            raise KbError(domain.errors)
+        prolog.once("agent_init_parameters(M)", M=domain.module)
+        return domain
+
+    def unload(self) -> None:
+        """Forget the domain's Prolog module (the Domain is of no use after)."""
+        prolog.once("kb_unload(M)", M=self.module)
+
+    @property
+    def errors(self) -> list[Finding]:
+        return [f for f in self.findings if f.severity == "error"]
+
+    def reload(self) -> "Domain":
+        """A fresh load of the same folder (the old module is kept if the new one fails)."""
+        new = Domain.load(self.folder)
+        self.unload()
+        return new
+
+    def describe(self) -> dict:
+        """The domain's declared predicates, operators and compound tasks."""
+        d = prolog.once("kb_describe(M, D)", M=self.module)["D"]
+        return {k: list(v) for k, v in d.items()}
+
+    def declared(self) -> frozenset:
+        """name/arity of the predicates and types a state of the domain may hold."""
+        if "declared" not in self.cache:
+            self.cache["declared"] = frozenset(self.describe()["predicates"])
+        return self.cache["declared"]
+
+    def changing_predicates(self) -> list[str]:
+        """name/arity of the predicates some operator or event adds or deletes."""
+        return prolog.once("changing_predicates(M, _Ps), maplist(term_text, _Ps, Ts)",
+                           M=self.module)["Ts"]
+
+    def ground_events(self, state: Iterable[str]) -> list[dict]:
+        """The ground instances of the domain's events reachable from `state` (through its
+        operators and events), each a dict: name, pre, pre_not, del, add."""
+        self.set_state(state)
+        r = prolog.once("ground_events(M, _R), (_R = events(Es) -> E = [] ; _R = error(E), Es = [])",
+                        M=self.module)
+        if r["E"]:
+            raise KbError(f"domain {self.name}: {r['E']}")
+        return r["Es"]
+
+    def generate(self, size: int, seed: int = 0) -> str:
+        """A random problem file of the given size from the domain's generate/3."""
+        try:
+            r = prolog.once("kb_generate(M, N, S, R)", M=self.module, N=size, S=seed)["R"]
+        except prolog.QueryError as e:    # no generate/3, or it failed or raised
+            raise KbError(f"domain {self.name}: {e}") from None
+        return r["text"]
+
+    # -- state ---------------------------------------------------------------
+    def set_state(self, state: Iterable[str], goal: Iterable[str] = ()) -> None:
+        """Make `state` the module's current state and `goal` its goal/1 facts."""
+        bad = prolog.once("kb_set_state(M, S, E)", M=self.module, S=list(state))["E"]
+        bad += prolog.once("kb_set_goal(M, G, E)", M=self.module, G=list(goal))["E"]
+        if bad:
+            raise KbError([Finding("", 0, f"bad atom {text}: {why}") for text, why in bad])
+
+    def bad_literals(self, literals: Iterable[str]) -> list[str]:
+        """One line for each literal (atom or not(Atom)) that is no ground atom of a declared predicate."""
+        bad = prolog.once("kb_check_atoms(M, Ls, E)", M=self.module, Ls=list(literals))["E"]
+        return [f"bad atom {text}: {why}" for text, why in bad]
+
+    def state(self) -> State:
+        return frozenset(prolog.once("kb_state(M, S)", M=self.module)["S"])
+
+    def apply(self, state: Iterable[str], actions: Iterable[str]) -> "Transition":
+        """γ: apply actions in order with the domain's operators."""
+        r = prolog.once("kb_apply(M, S, As, R)", M=self.module, S=joined(state), As=list(actions))["R"]
+        if r["ok"] == "true":
+            return Transition(True, frozenset(r["state"]))
+        return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"])
+
+    def apply_event(self, state: Iterable[str], event: str) -> "Transition":
+        """γ for an exogenous event (event/4 of the domain)."""
+        r = prolog.once("kb_apply_event(M, S, E, R)", M=self.module, S=joined(state), E=event)["R"]
+        if r["ok"] == "true":
+            return Transition(True, frozenset(r["state"]))
+        return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"])
+
+    def ask(self, state: Iterable[str], query: str, most: int = 1000) -> list[dict]:
+        """The solutions of a Prolog query over `state`, as dicts of its variables' values."""
+        try:
+            return prolog.once("kb_ask(M, S, Q, N, A)", M=self.module, S=joined(state), Q=query,
+                               N=most)["A"]
+        except prolog.QueryError as e:
+            raise KbError(f"{self.name}: the query {query} failed: {e}") from None
+
+    def stacks(self, state: Iterable[str]) -> list[list[str]] | None:
+        """The state as stacks (bottom first), if the domain defines stacks/1 to draw it."""
+        r = prolog.janus().query_once("kb_stacks(M, S, T)", {"M": self.module, "S": joined(state)})
+        # (fails, rather than errs, for a domain without stacks/1)
+        return r["T"] if r["truth"] is True else None
+
+    def picture(self, state: Iterable[str]) -> tuple[list[str], list[str]]:
+        """(lines, rest): the domain's picture/1 of the state ([] without one), and the atoms
+        that neither it nor the stacks show (pictured/1 says which they show)."""
+        r = prolog.once("kb_picture(M, S, L, R)", M=self.module, S=sorted(state))
+        return list(r["L"]), sorted(r["R"])
+
+    def unmet(self, state: Iterable[str], goal: Iterable[str]) -> list[str]:
+        """The literals of `goal` that do not hold in `state`."""
+        return list(prolog.once("kb_unmet(M, S, G, U)", M=self.module, S=joined(state), G=list(goal))["U"])
+
+    def validate(self, state: Iterable[str], actions: Iterable[str], goal: Iterable[str]):
+        """γ over the actions, then the goal's unmet literals, in one call: (Transition, unmet)."""
+        r = prolog.once("kb_validate(M, S, As, G, R)", M=self.module, S=joined(state),
+                        As=list(actions), G=list(goal))["R"]
+        if r["ok"] == "true":
+            return Transition(True, frozenset(r["state"])), list(r["unmet"])
+        return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"]), []
+
+
+@dataclass(frozen=True)
+class Transition:
+    """The outcome of applying actions: the final state, or where and why it stopped."""
+    ok: bool
+    state: State
+    failed_step: int = 0           # 1-based index of the action that failed
+    failed_action: str = ""
+    reason: str = ""
+
+
+Discrepancy = tuple  # (cycle or None, expected literals, observed literals)
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A problem file: an initial state and a goal (atoms) or HTN tasks; or a history file
+    of earlier discrepancies, `discrepancy(Cycle, Expected, Observed)` facts, oldest first."""
+    file: Path
+    init: State
+    goal: tuple[str, ...] = ()
+    tasks: tuple[str, ...] = ()
+    history: tuple[Discrepancy, ...] = ()
+
+    @classmethod
+    def load(cls, path: str | os.PathLike, need_init: bool = True) -> "Problem":
+        p = Path(path)
+        r = prolog.once("kb_read_problem(F, P)", F=str(p.resolve()))["P"]
+        found = [f for f in _findings(r["findings"]) if f.severity == "error"]
+        if need_init and r["has_init"] != "true" and not found:
+            found.append(Finding(str(p), 0, "no init/1 fact: a problem needs its initial state"))
+        if found:
+            raise KbError(found)
+        history = tuple((None if d["cycle"] == "none" else d["cycle"], tuple(d["expected"]),
+                         tuple(d["observed"])) for d in r["history"])
+        return cls(p, frozenset(r["init"]), tuple(r["goal"]), tuple(r["tasks"]), history)
+
+
+START = Path("problems", "start.pl")
+
+
+def start_problem(folder: Path, problem: str | os.PathLike | None = None) -> Path:
+    """The problem a domain's agent starts from: `problem`, else the domain's problems/start.pl."""
+    path = Path(problem) if problem is not None else folder / START
+    if not path.is_file():
+        if problem is not None:
+            raise KbError(f"no such problem file: {problem}")
+        raise KbError([Finding(str(folder), 0, f"no {START} to start the agent from "
+                               "(give one with --problem FILE)")])
+    return path
+
+
+def default_domain() -> str:
+    """The domain `midca run` runs when none is named: kb/defaults.pl's default_domain/1."""
+    r = prolog.once("setup_call_cleanup(open(F, read, _S), read_term(_S, _T, []), close(_S)), "
+                    "(_T = default_domain(_D) -> term_text(_D, D) ; D = none)",
+                    F=str(domains_root().parent / "defaults.pl"))
+    if r["D"] == "none":
+        raise KbError(f"{domains_root().parent / 'defaults.pl'}: no default_domain(Name) fact")
+    return r["D"]
