@@ -73,8 +73,9 @@ def one_run(job: tuple) -> dict:
     domain, strategy, parameter, value, seed, cycles, meta = job
     from midca.cycle.agent import Agent
     started = time.perf_counter()
-    s = Agent.for_domain(domain, strategy=strategy, seed=seed, meta=meta,
-                         settings={parameter: value}).run(cycles)
+    with Agent.for_domain(domain, strategy=strategy, seed=seed, meta=meta,
+                          settings={parameter: value}) as agent:
+        s = agent.run(cycles)
     row = {"strategy": strategy, parameter: value, "seed": seed, "score": s["score"]}
     row.update({name: s[name] for name in s["counters"]})
     row.update(cycles=s["cycles"], seconds=round(time.perf_counter() - started, 4))

@@ -313,3 +313,33 @@ def test_a_user_replaces_a_meta_phase():
     assert summary["meta_actions"] == [] and summary["planner"] == "htn"
     assert any(r.outputs.get("vetoed") == ["replace(htn,asp)"] for r in agent.trace.records
                if r.phase == "control")
+
+
+def test_with_no_history_each_fire_is_taken_for_an_accident():
+    agent = Agent.for_domain("arsonist", "gda", settings={"fire_probability": 0.5, "history": 1})
+    agent.run(30)
+    explanations = [r.outputs["explanation"] for r in agent.trace.records
+                    if r.phase == "interpret" and r.level == "object" and "explanation" in r.outputs]
+    assert len(explanations) >= 2
+    assert all(e["hypotheses"] == [] and len(e["cycles"]) == 1 for e in explanations)
+    assert all(event.startswith("catchfire(") for e in explanations for _, event in e["events"])
+
+
+def test_an_error_in_a_domain_s_own_rule_is_one_line_naming_the_rule(domain_copy, tmp_path):
+    folder = domain_copy("arsonist")
+    (folder / "aa_bad.pl").write_text("% read first: a value that raises\n"
+                                   "goal_value(_, V) :- V is 1 / 0.\n")
+    r = midca("run", "--domain", str(folder), "--cycles", "10", cwd=tmp_path)
+    assert r.returncode == 1 and len(r.stderr.splitlines()) == 1, r.stderr
+    assert r.stderr.startswith("domain arsonist: goal_value/2 raised an error: ")
+    assert "zero_divisor" in r.stderr
+
+
+def test_an_agent_closed_leaves_no_prolog_module_behind():
+    from midca.logic import prolog
+    count = "aggregate_all(count, (current_module(_M), sub_atom(_M, 0, _, _, midca_domain_)), N)"
+    before = prolog.once(count)["N"]
+    for seed in range(3):
+        with arsonist(seed=seed) as agent:
+            agent.run(2)
+    assert prolog.once(count)["N"] == before

@@ -53,6 +53,7 @@ class Agent:
         check_order(self.meta_phases)
         self.vocabulary = Vocabulary(self.domain)
         self.meta_domain = Domain.load(META)
+        self._loaded = [self.meta_domain]           # what close() unloads
         strategies, default = self.vocabulary.strategies()
         self.strategy = self.strategy or default
         if self.strategy not in strategies:
@@ -85,9 +86,28 @@ class Agent:
         """An agent in the built-in world of a domain, started from its start problem
         (`problem`, default the domain's problems/start.pl)."""
         d = Domain.load(domain)
-        start = Problem.load(start_problem(resolve_domain(domain), problem))
-        return cls(d, SimWorld(d, start.init, seed), strategy, meta, planner, trace_out,
-                   settings=settings or {}, goal=start.goal)
+        try:
+            start = Problem.load(start_problem(resolve_domain(domain), problem))
+            agent = cls(d, SimWorld(d, start.init, seed), strategy, meta, planner, trace_out,
+                        settings=settings or {}, goal=start.goal)
+        except Exception:
+            d.unload()
+            raise
+        agent._loaded.append(d)
+        return agent
+
+    def close(self) -> None:
+        """Forget the Prolog modules the agent loaded (the meta domain, and the domain when
+        `for_domain` loaded it); the agent is of no use after."""
+        for d in self._loaded:
+            d.unload()
+        self._loaded.clear()
+
+    def __enter__(self) -> "Agent":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
     @property
     def meta_enabled(self) -> bool:

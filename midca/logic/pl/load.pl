@@ -53,7 +53,7 @@ load_domain(M, Files) :-
 fresh_module(Name, M) :-
     with_mutex(midca_load, next_generation(G)),
     format(atom(M), 'midca_domain_~w_~w', [Name, G]),
-    set_module(M:class(user)),
+    set_module(M:class(temporary)),   % so that kb_unload/1 may delete it
     M:op(0, fx, table),          % `table` is a place in many domains, not tabling
     M:use_module(library(lists)),
     M:use_module(library(apply)),
@@ -71,8 +71,9 @@ next_generation(G) :-
 kb_unload(M) :-
     forget_sources(M),
     % SWI-Prolog has no public predicate that deletes a module: its own
-    % library(modules) removes temporary modules with this one.
-    catch('$destroy_module'(M), _, true).
+    % library(modules) removes temporary modules (the class fresh_module/2
+    % gives a domain's) with this one.
+    '$destroy_module'(M).
 
 %   load_file(+Module, +File, +Seen): read File term by term.  Syntax errors
 %   are noted and reading goes on after the bad term; `:- include(F)` reads F
