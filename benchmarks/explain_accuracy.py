@@ -96,8 +96,9 @@ def main(argv=None) -> int:
         print(f"  median: explained {med['explained']:.0%}, correct {med['correct']:.0%}, "
               f"at first {med['at_first']:.0%}; over all discrepancies: explained "
               f"{total['explained']:.1%}, correct {total['correct']:.1%}")
-        print(f"  explaining each discrepancy alone: correct {alone_med:.0%} (median); "
-              f"with the history {med['correct'] / alone_med if alone_med else float('inf'):.2f}x that")
+        ratio = f"{med['correct'] / alone_med:.2f}x that" if alone_med else "none was correct alone"
+        print(f"  explaining each discrepancy alone (--set history=1): correct {alone_med:.0%} "
+              f"(median); with the history: {ratio}")
     return 0
 
 
