@@ -13,6 +13,7 @@ from typing import Iterable
 import clingo
 
 from midca.logic import prolog
+from midca.logic.literals import Literal
 from midca.logic.domain import Domain
 from midca.planners import Impasse, Limits, Plan
 
@@ -47,8 +48,8 @@ def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Li
     changing = set(atom.ids)               # atoms some action reads or writes
     facts += [f"init({atom(f)})." for f in state if f in changing]
     for g in goal:
-        negated = g.startswith("not(") and g.endswith(")")
-        body = g[4:-1] if negated else g
+        literal = Literal(g)
+        negated, body = not literal.positive, literal.atom
         if body in changing:
             facts.append(f"{'goal_not' if negated else 'goal'}({atom(body)}).")
         elif (body in state) == negated:   # a fact no action changes decides it

@@ -1,1 +1,1 @@
-"""The simulated Baxter and its ROS 2 transport (arrives with the robot issue)."""
+"""The simulated Baxter, its ROS 2 transport, the robot node, and the agent's world on it."""

@@ -2,8 +2,10 @@
 
 Rethink's own URDF needs meshes (tens of megabytes); the simulation needs only the
 kinematics, rough masses and collision volumes, so this module writes a stand-in with the
-real robot's joint names, offsets, limits, efforts and speeds (the joint table of the
-project's platform notes, section "PyBullet").  What is kept from the real robot:
+real robot's joint names, offsets, limits, efforts and speeds, as in Rethink's URDF
+(baxter_description; the `full` model is that URDF, and tests/test_robot_models.py
+compares the two), except s1's effort: 100 N m here, 50 there.  What is kept from the
+real robot:
 
 * every arm joint turns about its own local z axis;
 * the frames of the "pitch" joints (s1, e1, w1) are turned so that their z axis is
@@ -45,7 +47,8 @@ class Joint:
     radius: float                    # of the child link's cylinder, m
 
 
-# Offsets, limits, efforts and speeds from the platform notes; masses shoulder to wrist.
+# Offsets, limits, efforts and speeds as in Rethink's URDF (but s1's effort, 100 here and 50
+# there); masses shoulder to wrist.
 # Each link's cylinder runs from its own joint to the origin of the next joint (the wrist's
 # runs to the hand), so a link's shape follows from the next row's offset.
 ARM: tuple[Joint, ...] = (

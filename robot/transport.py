@@ -447,8 +447,8 @@ class Bus:
 
 # --------------------------------------------------------------------------------------------
 # The rclpy seam.  A thin adapter with the methods of Bus; it converts between the message
-# classes above and the ROS 2 message classes field by field.  It cannot be run here: rclpy
-# (ROS 2 Jazzy) is not installable on this machine.
+# classes above and the ROS 2 message classes field by field.  midca does not install rclpy
+# yet, so nothing here calls it unless the user has.
 # --------------------------------------------------------------------------------------------
 
 def rclpy_available() -> bool:

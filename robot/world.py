@@ -107,6 +107,7 @@ def _ignored(topic: str, text) -> None:
 # --- the world ------------------------------------------------------------------------
 
 class RobotWorld:
+    """The agent's world on a robot node (a `midca.cycle.world.World`): views in, skills out."""
     def __init__(self, domain: Domain, beliefs, bus):
         self.domain = domain
         self.vocabulary = Vocabulary(domain)

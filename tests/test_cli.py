@@ -169,3 +169,39 @@ def test_doctor_says_how_to_fix_a_missing_prolog(tmp_path):
                        env={**os.environ, "MIDCA_SWI_HOME": str(env_home)})
     assert r.returncode == 1
     assert re.search(r"SWI-Prolog\s+MISSING .*nowhere is missing; run scripts/setup.sh", r.stdout)
+
+
+def test_check_reports_what_the_agent_needs_at_its_file_and_line(domain_copy, tmp_path):
+    folder = domain_copy("gridworld")
+    agent = folder / "agent.pl"
+    edit(agent, ("parameter(wind_probability, between(0.0, 1.0), 0.3,",
+                 "parameter(wind_probability, between(0.0, 1.0), 3,"),
+         ("tally(gusts, event(gust(_, _))).", "tally(gusts, gust(_, _)).\ntally(score, event(sink(_)))."))
+    (folder / "mine.pl").write_text("strategy(lazy, [exogenous, dreams]).\nschedule(sometimes).\n"
+                                    "goal_value(a, b, c).\n")
+    r = midca("check", str(folder), cwd=tmp_path)
+    assert r.returncode == 1
+    lines = r.stdout.splitlines()
+    line = line_of(agent, "^parameter[(]wind")
+    assert (f"gridworld/agent.pl:{line}: parameter wind_probability: its default 3 is not of its "
+            "type between(0.0,1.0)") in lines
+    tally = line_of(agent, "^tally[(]gusts")
+    assert (f"gridworld/agent.pl:{tally}: tally gusts: it counts achieved(Goal) or event(Event), "
+            "not gust(_,_)") in lines
+    assert any(l.startswith(f"gridworld/agent.pl:{tally + 1}: tally score: a run's summary has a field")
+               for l in lines)
+    assert ("gridworld/mine.pl:1: strategy lazy: unknown goal source dreams (known: exogenous, "
+            "learned, explanation)") in lines
+    assert "gridworld/mine.pl:2: schedule/1 is schedule(repeat) or schedule(once), not sometimes" in lines
+    assert "gridworld/mine.pl:3: goal_value/3: goal_value takes 2 arguments" in lines
+
+
+def test_check_says_when_nothing_gives_the_agent_a_goal(domain_copy, tmp_path):
+    folder = domain_copy("gridworld")
+    edit(folder / "agent.pl", ("scheduled_goal(N, [at(C)]) :- corner(N, C).", ""))
+    edit(folder / "problems" / "start.pl", ("goal([at(c(6,6))]).", ""))
+    r = midca("check", str(folder), cwd=tmp_path)
+    assert r.returncode == 1
+    assert r.stdout.splitlines() == ["gridworld: nothing gives the agent a goal: declare "
+                                     "scheduled_goal/2 or exogenous_goal/2, or give "
+                                     "problems/start.pl a goal/1"]

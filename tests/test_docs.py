@@ -91,3 +91,17 @@ def test_the_courier_runs_as_an_agent_as_the_walk_through_says(tmp_path):
             assert out["counters"] == ["deliveries", "slips"] and out["slips"] == len(out["events"])
         else:
             assert r.stdout == shown
+
+
+def test_the_console_steps_the_courier(tmp_path):
+    import subprocess
+    from conftest import MIDCA
+    write_example(tmp_path)
+    r = subprocess.run([str(MIDCA), "console", "--domain", "courier", "--seed", "1"],
+                       input="skip 6\ngoals\nshow\nquit\n", capture_output=True, text=True,
+                       cwd=tmp_path, timeout=60)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert lines[0] == "cycle 6: score 10, deliveries 1, slips 1"
+    assert lines[1].startswith("selected  priority 1  at(p1,study)")
+    assert lines[2].startswith("also: ") and "at(p3,study)" in lines[2]

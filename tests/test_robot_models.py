@@ -39,8 +39,8 @@ def test_the_full_model_is_rethinks_baxter_with_the_joints_of_the_table(full):
     assert len(joints) == 19                        # 14 arm joints, head pan, 4 finger joints
     for arm in ("left", "right"):
         for j, (lower, upper, effort, velocity) in TABLE.items():
-            # Limits and speeds agree (w1's -pi/2 is the notes' -1.571); efforts do not all:
-            # this URDF gives s1 50 N m, the notes' table 100.
+            # Limits and speeds agree (w1's -pi/2 is the table's -1.571); efforts do not all:
+            # this URDF gives s1 50 N m, the simple model 100.
             got_lower, got_upper, _, got_velocity = joints[f"{arm}_{j}"]
             assert (got_lower, got_upper, got_velocity) == pytest.approx((lower, upper, velocity), abs=1e-3)
     assert {"l_gripper_l_finger_joint", "r_gripper_r_finger_joint"} <= set(joints)

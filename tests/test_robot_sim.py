@@ -12,7 +12,7 @@ import pytest
 from midca.robot import baxter
 from midca.robot.sim import HZ, TABLE_TOP, Sim
 
-# The joint table of the platform notes: limits (lower, upper), effort, velocity.
+# The simple model's joint table (robot/baxter.py): limits (lower, upper), effort, velocity.
 TABLE = {
     "s0": (-1.70168, 1.70168, 50, 1.5),
     "s1": (-2.147, 1.047, 100, 1.5),

@@ -288,7 +288,7 @@ def test_make_bus_falls_back_to_cyclone_dds():
 
 
 @pytest.mark.skipif(not transport.rclpy_available(),
-                    reason="rclpy (ROS 2 Jazzy) is not installable here")
+                    reason="rclpy (ROS 2 Jazzy) is not installed: midca's set-up does not install it yet")
 def test_rclpy_bus_round_trip():
     with make_bus("midca_test") as b:
         assert isinstance(b, transport.RclpyBus)

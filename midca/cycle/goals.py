@@ -23,6 +23,8 @@ class Entry:
 
 @dataclass
 class GoalGraph:
+    """The goals of one level, with their life cycles: pending ones are ordered by priority,
+    then by age (the paper's comparator), and every operation is logged with its reason."""
     entries: list[Entry] = field(default_factory=list)
     log: list[dict] = field(default_factory=list)
 

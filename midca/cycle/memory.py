@@ -57,6 +57,7 @@ KEYS = [
 
 
 class Memory:
+    """The agent's memory: values under declared keys, each key in a partition."""
     def __init__(self, keys: Iterable[Key] = KEYS):
         self.keys = {k.name: k for k in keys}
         self._values: dict[str, Any] = {}

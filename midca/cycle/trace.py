@@ -36,6 +36,8 @@ def plain(value: Any) -> Any:
 
 
 class Trace:
+    """The records of the phases run, in order: kept up to `bound` in memory (the meta level
+    reads the tail), and written as JSON lines to `out` as they come."""
     def __init__(self, bound: int = 10_000, out: IO[str] | None = None):
         self.records: deque[Record] = deque(maxlen=bound)
         self.count = 0

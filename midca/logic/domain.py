@@ -153,6 +153,7 @@ class Domain:
         return [f"bad atom {text}: {why}" for text, why in bad]
 
     def state(self) -> State:
+        """The module's current state (what the last query over a state left in it)."""
         return frozenset(prolog.once("kb_state(M, S)", M=self.module)["S"])
 
     def apply(self, state: Iterable[str], actions: Iterable[str]) -> "Transition":

@@ -35,7 +35,11 @@ class Vocabulary:
         self.module = domain.module
 
     def _once(self, query: str, **inputs) -> dict:
-        return prolog.once(query, M=self.module, **inputs)
+        """One answer; an error raised in the domain's own rules is a KbError naming the rule."""
+        try:
+            return prolog.once(query, M=self.module, **inputs)
+        except prolog.QueryError as e:
+            raise KbError(f"domain {self.domain.name}: {e}") from None
 
     # -- goals -------------------------------------------------------------------------
     def schedule(self) -> tuple[list[Goal], bool]:
@@ -93,7 +97,7 @@ class Vocabulary:
     def set_parameter(self, name: str, value) -> None:
         """Set a parameter; KbError (from Prolog's error) names what is wrong with the value."""
         try:
-            self._once("agent_set_parameter(M, N, V)", N=name, V=value)
+            prolog.once("agent_set_parameter(M, N, V)", M=self.module, N=name, V=value)
         except prolog.QueryError as e:
             raise KbError(str(e)) from None
 

@@ -12,6 +12,7 @@ from midca import explain as explainer
 from midca.logic.domain import Domain, Problem
 from midca.errors import KbError
 from midca.explain.text import render
+from midca.logic.literals import Literal
 from midca.ui.session import Session, split_atoms
 
 
@@ -74,7 +75,7 @@ class ExplainShell(Session):
             return "+ATOM or -ATOM: say which atom"
         bad = self.domain.bad_literals(atoms)
         bad += [f"{a}: the state holds atoms; a negation belongs to observe"
-                for a in atoms if a.startswith("not(")]
+                for a in atoms if not Literal(a).positive]
         if bad:
             return "\n".join(bad)
         for a in atoms:

@@ -503,5 +503,7 @@ lint_tally(N, W, File, Line) :-
                       goals, meta_actions, unexplained, actions, events])
     ->  note(error, File, Line, "tally ~w: a run's summary has a field of that name already; choose another", [N])
     ;   \+ ( nonvar(W), ( W = achieved(_) ; W = event(_) ) )
-    ->  note(error, File, Line, "tally ~w: it counts achieved(Goal) or event(Event), not ~q", [N, W])
+    ->  copy_term(W, Shown), numbervars(Shown, 0, _, [singletons(true)]),
+        note(error, File, Line, "tally ~w: it counts achieved(Goal) or event(Event), not ~W",
+             [N, Shown, [quoted(true), numbervars(true)]])
     ).
