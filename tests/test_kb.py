@@ -6,7 +6,7 @@ import pytest
 from midca.logic.domain import Domain, Problem, KbError, domains_root
 from midca.planners import plan, validate
 
-from conftest import edit, line_of
+from conftest import edit, line_of, midca
 
 
 def test_two_domains_load_side_by_side(blocksworld, arsonist):
@@ -149,3 +149,33 @@ def test_a_generator_that_fails_or_raises_is_a_one_line_error(domain_copy):
     with pytest.raises(KbError) as e:
         domain.generate(3)
     assert str(e.value) == "domain blocksworld: //2: Arithmetic: evaluation error: `zero_divisor'"
+
+
+EVIL = """% someone else's domain
+:- shell('echo ran > ran.txt').
+user:term_expansion(a, b).
+type(thing).
+predicate(done).
+operator(go, [danger], [], [done]).
+danger :- shell('echo ran').
+quits :- halt.
+"""
+
+
+def test_a_domain_file_runs_no_code_and_may_not_reach_outside_unless_trusted(tmp_path):
+    folder = tmp_path / "evil"
+    folder.mkdir()
+    (folder / "domain.pl").write_text(EVIL)
+    r = midca("check", "evil", cwd=tmp_path)
+    assert r.returncode == 1 and not (tmp_path / "ran.txt").exists()
+    lines = r.stdout.splitlines()
+    assert lines[0].startswith("evil/domain.pl:2: directive shell('echo ran > ran.txt') is not run: "
+                               "an untrusted domain runs no code when it is loaded")
+    assert lines[1] == "evil/domain.pl:3: a clause for module user: a domain defines predicates of its own only"
+    assert lines[2].startswith("evil/domain.pl:6: operator go/0 calls shell/")
+    assert lines[3].startswith("evil/domain.pl:7: rule danger/0 calls shell/")
+    assert lines[4].startswith("evil/domain.pl:8: rule quits/0 calls halt/")
+    assert all("run `midca --trust ...` if you trust" in line for line in lines if "calls" in line)
+    r = midca("--trust", "check", "evil", cwd=tmp_path)
+    assert (tmp_path / "ran.txt").read_text() == "ran\n"                 # the user said so
+    assert r.returncode == 0, r.stdout

@@ -37,6 +37,10 @@ def build_parser() -> argparse.ArgumentParser:
                         "midca check kb/domains/gridworld", "midca doctor"),
         formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action="version", version=f"midca {__version__}")
+    p.add_argument("--trust", action="store_true",
+                   help="trust the domains this command loads: run their directives and let their "
+                        "rules call anything (a domain is someone else's code: only for authors "
+                        "you trust)")
     verbs = p.add_subparsers(dest="verb", metavar="VERB")
     for name, verb in VERBS.items():
         sub = verbs.add_parser(name, help=verb.HELP, description=verb.HELP,
@@ -52,6 +56,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.verb is None:
         parser.print_help()
         return 2
+    if args.trust:                     # child processes (a robot node, experiment workers) too
+        from midca.logic.domain import TRUST
+        os.environ[TRUST] = "1"
     try:
         return VERBS[args.verb].run(args)
     except KbError as e:               # its findings name the file and line

@@ -54,6 +54,14 @@ def resolve_domain(spec: str | os.PathLike) -> Path:
                         f"{', '.join(sorted(shipped))}")
 
 
+TRUST = "MIDCA_TRUST"      # set to 1 by `midca --trust`; inherited by midca's child processes
+
+
+def trusting() -> bool:
+    """Whether the user trusts the domains midca loads (`midca --trust`)."""
+    return os.environ.get(TRUST) == "1"
+
+
 def joined(state: Iterable[str]) -> str:
     """A state as one Prolog list text: read in one go, four times faster than atom by atom."""
     return "[" + ",".join(state) + "]"
@@ -74,13 +82,19 @@ class Domain:
     cache: dict = field(default_factory=dict, compare=False, repr=False)   # what others derive once
 
     @classmethod
-    def load(cls, spec: str | os.PathLike, strict: bool = True) -> "Domain":
-        """Load a domain; with `strict`, raise KbError when any file has an error."""
+    def load(cls, spec: str | os.PathLike, strict: bool = True, trust: bool | None = None) -> "Domain":
+        """Load a domain; with `strict`, raise KbError when any file has an error.
+
+        A domain is someone else's code: unless `trust` (default: whether the user said so,
+        `midca --trust`), loading it runs none of its code and its rules may not reach
+        outside midca (kb/README.md, "Trust")."""
         folder = resolve_domain(spec)
         pl_files = sorted(str(p) for p in folder.glob("*.pl"))
         if not pl_files:
             raise KbError(f"{folder}: no Prolog files (*.pl): not a domain folder")
-        r = prolog.once("kb_load(N, Fs, M, Found)", N=folder.name, Fs=pl_files)
+        trusted = trusting() if trust is None else trust
+        r = prolog.once("kb_load(N, Fs, [trust(T)], M, Found)", N=folder.name, Fs=pl_files,
+                        T="true" if trusted else "false")
         found = _findings(r["Found"])
         patterns = sorted(folder.glob("*.lp"))
         found += asp_check.check_files(patterns)

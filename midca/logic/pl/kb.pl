@@ -1,6 +1,7 @@
 :- module(midca_kb, []).
 :- reexport(midca_pl(load),                     % Loading a domain
             [ kb_load/4,                        % +Name, +Files, -Module, -Findings
+              kb_load/5,                        % +Name, +Files, +Options, -Module, -Findings
               kb_unload/1                       % +Module
             ]).
 :- reexport(midca_pl(problem),                  % Problem files

@@ -3,7 +3,8 @@
           ]).
 :- use_module(library(lists), [member/2]).
 :- use_module(midca_pl(compile), [action_clause/6, method_clause/5, owner/3]).
-:- use_module(midca_pl(source), [note/5, source/5]).
+:- use_module(library(sandbox), [safe_goal/1]).
+:- use_module(midca_pl(source), [note/5, source/5, trusted/1]).
 :- use_module(midca_pl(state), [fluent/2, known_predicates/2]).
 :- use_module(midca_pl(util), [goal_call/3]).
 
@@ -73,7 +74,24 @@ task_defined(M, S) :-
 %   that nothing defines, and every part of it that is not a goal.
 
 check_goal(M, Goal, File, Line, Owner) :-
-    forall(goal_call(M, Goal, Call), check_call(M, Call, File, Line, Owner)).
+    forall(goal_call(M, Goal, Call), check_call(M, Call, File, Line, Owner)),
+    check_safe(M, Goal, File, Line, Owner).
+
+%   check_safe(+M, +Goal, ...): in an untrusted domain, note a call that
+%   library(sandbox) finds reaches outside midca (files, processes, the
+%   system, the Prolog database of other modules), anywhere Goal leads.
+
+check_safe(M, Goal, File, Line, Owner) :-
+    (   trusted(M)
+    ->  true
+    ;   catch(safe_goal(M:Goal), E, true),
+        nonvar(E),
+        E = error(permission_error(call, sandboxed, Called), _)
+    ->  strip_module(Called, _, G),
+        ( callable(G) -> functor(G, N, A) ; N = G, A = 0 ),
+        note(error, File, Line, "~w calls ~w/~w, which an untrusted domain may not: it reaches outside midca; run `midca --trust ...` if you trust the domain's author", [Owner, N, A])
+    ;   true
+    ).
 
 check_call(M, G, File, Line, Owner) :-
     (   \+ callable(G)

@@ -1,14 +1,16 @@
 :- module(midca_load,
           [ kb_load/4,                          % +Name, +Files, -Module, -Findings
+            kb_load/5,                          % +Name, +Files, +Options, -Module, -Findings
             kb_unload/1                         % +Module
           ]).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [member/2]).
+:- use_module(library(option), [option/2]).
 :- use_module(midca_pl(compile), [compile_operators/1, compile_methods/1]).
 :- use_module(midca_pl(lint), [lint/1]).
 :- use_module(midca_pl(source),
               [ collect_findings/2, note/5, note_read_error/2, add_source/5,
-                forget_sources/1, included_file/4
+                forget_sources/1, included_file/4, trust/1, trusted/1
               ]).
 :- use_module(midca_pl(state), [declare_state/1]).
 :- use_module(midca_pl(util), [message_text/2]).
@@ -39,8 +41,22 @@ Findings = [].
 %   (error or warning), file, line and message.
 
 kb_load(Name, Files, M, Findings) :-
+    kb_load(Name, Files, [], M, Findings).
+
+%!  kb_load(+Name, +Files, +Options, -Module, -Findings) is det.
+%
+%   As kb_load/4.  With the option trust(true) the user trusts the
+%   domain's author: its directives are run as they are and its rules may
+%   call anything.  Otherwise a domain is someone else's code, as a PDDL
+%   file is: loading it runs only the directives that declare
+%   (dynamic/1, discontiguous/1, use_module/1,2 of SWI-Prolog's library),
+%   and the linter refuses rules that call outside midca (lint.pl).
+
+kb_load(Name, Files, Options, M, Findings) :-
     must_be(list, Files),
+    must_be(list, Options),
     fresh_module(Name, M),
+    ( option(trust(true), Options) -> trust(M) ; true ),
     collect_findings(load_domain(M, Files), Findings).
 
 load_domain(M, Files) :-
@@ -114,6 +130,11 @@ add_term((:- module(_, _)), _, File, Line, _, _) :-
     note(warning, File, Line,
          "module/2 ignored: each domain is loaded into a module of its own", []).
 add_term((:- Directive), M, File, Line, _, _) :-
+    \+ trusted(M),
+    \+ declaring(Directive),
+    !,
+    note(error, File, Line, "directive ~q is not run: an untrusted domain runs no code when it is loaded (only dynamic/1, discontiguous/1 and use_module of library(...)); run `midca --trust ...` if you trust its author", [Directive]).
+add_term((:- Directive), M, File, Line, _, _) :-
     !,
     (   catch(M:Directive, E, true)
     ->  (   var(E)
@@ -128,6 +149,20 @@ add_term(T, M, File, Line, Vs, _) :-
     ( is_list(Expanded) -> Clauses = Expanded ; Clauses = [Expanded] ),
     forall(member(C, Clauses), add_clause(C, M, File, Line, Vs)).
 
+%   declaring(+Directive): a directive that only declares, within the domain.
+declaring(dynamic(Spec)) :- unqualified(Spec).
+declaring(discontiguous(Spec)) :- unqualified(Spec).
+declaring(use_module(library(L))) :- atom(L).
+declaring(use_module(library(L), Imports)) :- atom(L), is_list(Imports).
+
+unqualified(Spec) :-
+    \+ sub_term(_:_, Spec).
+
+add_clause(C, M, File, Line, _) :-
+    \+ trusted(M),
+    ( C = (Q:_ :- _) ; C = Q:_ ),
+    !,
+    note(error, File, Line, "a clause for module ~q: a domain defines predicates of its own only", [Q]).
 add_clause(C, M, File, Line, Vs) :-
     (   catch(assertz(M:C), E, (message_text(E, Text), note(error, File, Line, "~w", [Text]), fail))
     ->  add_source(M, C, File, Line, Vs)

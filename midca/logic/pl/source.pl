@@ -7,6 +7,9 @@
             add_source/5,                       % +Module, +Term, +File, +Line, +VarNames
             source/5,                           % ?Module, ?Term, ?File, ?Line, ?VarNames
             forget_sources/1,                   % +Module
+                                                % Trust
+            trust/1,                            % +Module
+            trusted/1,                          % +Module
                                                 % Included files
             included_file/4                     % +Spec, +File, +Line, -Path
           ]).
@@ -26,6 +29,7 @@ midca's use of library(error) for everything else.
 */
 
 :- dynamic source_/5.                   % Module, Term, File, Line, VarNames
+:- dynamic trusted_/1.                  % Module
 :- thread_local finding_/4.             % Severity, File, Line, Message
 
                  /*******************************
@@ -101,7 +105,28 @@ source(M, T, File, Line, Vs) :-
 %   Forget what was loaded into Module.
 
 forget_sources(M) :-
-    retractall(source_(M, _, _, _, _)).
+    retractall(source_(M, _, _, _, _)),
+    retractall(trusted_(M)).
+
+                 /*******************************
+                 *             TRUST            *
+                 *******************************/
+
+%!  trust(+Module) is det.
+%
+%   The user trusts the author of the domain loaded into Module: its
+%   directives are run and its rules may call anything (`midca --trust`).
+
+trust(M) :-
+    assertz(trusted_(M)).
+
+%!  trusted(+Module) is semidet.
+%
+%   The user trusts the domain of Module.  An untrusted domain runs no code
+%   when it is loaded and is refused calls that reach outside midca.
+
+trusted(M) :-
+    trusted_(M).
 
                  /*******************************
                  *        INCLUDED FILES        *
