@@ -1,9 +1,10 @@
 """Latency of one `explain` call in the arsonist world, grounded once against grounded per call.
 
 Blocks b1..bN stand on the table, a free arsonist is about, and F of the
-blocks are observed not clear.  Each configuration is explained R times
-with the program grounded once and reused (how midca runs), and R times
-with a fresh grounding per call (the peer); medians and their ratio.
+blocks are seen burning, one a cycle: a history of F episodes.  Each
+configuration is explained R times with the program grounded once and reused
+(how midca runs), and R times with a fresh grounding per call (the peer);
+medians and their ratio.
 
     .venv/bin/python benchmarks/explain.py
     .venv/bin/python benchmarks/explain.py --json
@@ -17,7 +18,7 @@ import sys
 import time
 
 from midca.logic.domain import Domain
-from midca import explain as explainer
+from midca.explain import Episode, Explainer
 
 SIZES = [10, 50, 200]
 FIRES = [1, 5]
@@ -45,15 +46,16 @@ def run(repeats: int, limit: int) -> list[dict]:
     for n in SIZES:
         state = world(n)
         for fires in FIRES:
-            observed = [f"not(clear(b{i}))" for i in range(1, fires + 1)]
-            expected = [f"clear(b{i})" for i in range(1, fires + 1)]
+            history = [Episode(i, frozenset(state + [f"onfire(b{j})" for j in range(1, i)]),
+                               (f"onfire(b{i})",), (f"not(onfire(b{i}))",))
+                       for i in range(1, fires + 1)]
+            kept = Explainer(domain)
 
             def reused():
-                return explainer.explain(domain, state, expected, observed, limit=limit)
+                return kept.explain(history, limit=limit)
 
             def fresh():
-                explainer.forget(domain)
-                return explainer.explain(domain, state, expected, observed, limit=limit)
+                return Explainer(domain).explain(history, limit=limit)
 
             best = reused()[0]                       # warm: ground once
             assert best.cost == (2 if fires == 1 else 3), best
@@ -61,7 +63,7 @@ def run(repeats: int, limit: int) -> list[dict]:
             cold = statistics.median(timed(fresh, repeats))
             rows.append({"blocks": n, "fires": fires, "reused_ms": warm * 1000,
                          "fresh_ms": cold * 1000, "ratio": cold / warm,
-                         "best": [h for h, _ in best.hypotheses]})
+                         "best": best.assumptions()})
             print(f"{n} blocks, {fires} fires: {warm * 1000:.2f} ms reused, "
                   f"{cold * 1000:.2f} ms grounded afresh", file=sys.stderr, flush=True)
     return rows

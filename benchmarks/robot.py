@@ -52,9 +52,9 @@ def one_tower(model: str, seed: int = 0, max_cycles: int = 40) -> tuple[float, i
             world.wait_ready()
             agent = Agent(domain, world, strategy="exogenous", meta=True)
             started = time.perf_counter()
-            while agent.memory.get("towers") == 0 and agent.cycle < max_cycles:
+            while agent.memory.get("tallies")["towers"] == 0 and agent.cycle < max_cycles:
                 agent.run_cycle()
-            return time.perf_counter() - started, agent.cycle, agent.memory.get("towers") > 0
+            return time.perf_counter() - started, agent.cycle, agent.memory.get("tallies")["towers"] > 0
     finally:
         node.kill()
         node.wait(timeout=10)

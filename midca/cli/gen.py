@@ -8,14 +8,16 @@ from pathlib import Path
 from midca.errors import UsageError
 
 HELP = "write a random problem of a domain that has a generator (generate/3)"
-EXAMPLES = ["midca gen blocksworld --blocks 1000 --seed 3   # writes blocksworld-1000-s3.pl",
-            "midca gen blocksworld --blocks 20 -o - | less"]
+EXAMPLES = ["midca gen blocksworld --size 1000 --seed 3   # writes blocksworld-1000-s3.pl",
+            "midca gen gridworld --size 8 --seed 1 -o - | less"]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("domain")
-    p.add_argument("--blocks", "--size", dest="size", type=int, required=True,
-                   help="the problem's size (for the blocks world: the number of blocks)")
+    p.add_argument("--size", "--blocks", dest="size", type=int, required=True,
+                   help="the problem's size, as the domain's generate/3 reads it (the blocks "
+                        "world: the number of blocks; the windy grid: its side); --blocks is "
+                        "another name for it")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("-o", "--output",
                    help="the file to write, - for standard output (default: DOMAIN-SIZE-sSEED.pl)")
@@ -25,7 +27,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from midca.logic.domain import Domain
     if args.size < 1:
-        raise UsageError("--blocks must be at least 1")
+        raise UsageError("--size must be at least 1")
     out = None if args.output == "-" else Path(args.output or f"{args.domain}-{args.size}-s{args.seed}.pl")
     if out and out.exists() and not args.force:
         raise UsageError(f"{out} exists; not overwriting it (use --force)")
