@@ -135,13 +135,18 @@ agent_learned(M, State, Goals) :-
 %   answer), else 1.  Higher goals are pursued first.
 
 agent_priority(M, State, Goal, Priority) :-
-    (   defines(M, goal_priority/2)
+    goal_function(M, State, Goal, goal_priority, integer, 1, Priority).
+
+%   goal_function(+M, +State, +Goal, +Name, +Type, +Default, -Value): the first
+%   answer of the domain's Name(Goal, V) in State, which must be of Type;
+%   Default without one.
+goal_function(M, State, Goal, Name, Type, Default, Value) :-
+    Head =.. [Name, G, V],
+    (   defines(M, Name/2)
     ->  kb_set_state(M, State, _),
         goal_terms(Goal, G),
-        (   user(M, goal_priority/2, goal_priority(G, P0)) -> must_be(integer, P0), Priority = P0
-        ;   Priority = 1
-        )
-    ;   Priority = 1
+        (   user(M, Name/2, Head) -> must_be(Type, V), Value = V ; Value = Default )
+    ;   Value = Default
     ).
 
 %!  agent_weaker(+Module, +State, +Goal, -Weaker) is semidet.
@@ -195,14 +200,7 @@ builtin_strategy(gda, [exogenous, explanation]).
 %   was just achieved: the domain's goal_value(Goal, V), else 0.
 
 agent_value(M, State, Goal, Value) :-
-    (   defines(M, goal_value/2)
-    ->  kb_set_state(M, State, _),
-        goal_terms(Goal, G),
-        (   user(M, goal_value/2, goal_value(G, V)) -> must_be(number, V), Value = V
-        ;   Value = 0
-        )
-    ;   Value = 0
-    ).
+    goal_function(M, State, Goal, goal_value, number, 0, Value).
 
 %!  agent_achieved_effects(+Module, +State, +Goal, -Deletes, -Adds) is det.
 %
