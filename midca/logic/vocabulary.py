@@ -16,6 +16,9 @@ from midca.logic.domain import joined
 
 Goal = tuple  # of literal texts
 
+OPTIONAL = ("exogenous_goal/2", "learned_goal/1", "goal_priority/2", "goal_value/2",
+            "achieved_effects/3", "tally/2", "chance/3", "weaker_goal/2")
+
 
 @dataclass(frozen=True)
 class Parameter:
@@ -33,6 +36,11 @@ class Vocabulary:
     def __init__(self, domain):
         self.domain = domain
         self.module = domain.module
+        # Which optional clauses the domain has: a question about one it lacks is answered
+        # with the default here, without asking Prolog (the cycle asks some every cycle).
+        self.defined = frozenset(prolog.once(
+            "findall(_T, (member(_T, Ts), term_string(_PI, _T), current_predicate(M:_PI)), Ds)",
+            M=self.module, Ts=list(OPTIONAL))["Ds"])
 
     def _once(self, query: str, **inputs) -> dict:
         """One answer; an error raised in the domain's own rules is a KbError naming the rule."""
@@ -49,17 +57,26 @@ class Vocabulary:
 
     def exogenous(self, state: Iterable[str], cycle: int) -> list[Goal]:
         """The goals exogenous_goal/2 gives in this state at this cycle."""
+        if "exogenous_goal/2" not in self.defined:
+            return []
         return [tuple(g) for g in self._once("agent_exogenous(M, S, C, Gs)", S=joined(state), C=cycle)["Gs"]]
 
     def learned(self, state: Iterable[str]) -> list[Goal]:
         """The goals the learned rules (learned_goal/1) give in this state."""
+        if "learned_goal/1" not in self.defined:
+            return []
         return [tuple(g) for g in self._once("agent_learned(M, S, Gs)", S=joined(state))["Gs"]]
 
     def priority(self, state: Iterable[str], goal: Goal) -> int:
+        """goal_priority/2 of a goal in a state (default 1)."""
+        if "goal_priority/2" not in self.defined:
+            return 1
         return self._once("agent_priority(M, S, G, P)", S=joined(state), G=list(goal))["P"]
 
     def weaker(self, state: Iterable[str], goal: Goal) -> Goal | None:
         """The weaker goal weaker_goal/2 offers for a goal out of reach, if any."""
+        if "weaker_goal/2" not in self.defined:
+            return None
         r = prolog.janus().query_once("agent_weaker(M, S, G, W)",
                                       {"M": self.module, "S": joined(state), "G": list(goal)})
         return tuple(r["W"]) if r["truth"] is True else None
@@ -72,10 +89,14 @@ class Vocabulary:
     # -- evaluation -----------------------------------------------------------------------
     def value(self, state: Iterable[str], goal: Goal):
         """What achieving `goal` is worth in `state`, the state it was achieved in."""
+        if "goal_value/2" not in self.defined:
+            return 0
         return self._once("agent_value(M, S, G, V)", S=joined(state), G=list(goal))["V"]
 
     def achieved_effects(self, state: Iterable[str], goal: Goal) -> tuple[list[str], list[str]]:
         """(deletes, adds): what the world does when the agent achieves `goal`."""
+        if "achieved_effects/3" not in self.defined:
+            return [], []
         r = self._once("agent_achieved_effects(M, S, G, D, A)", S=joined(state), G=list(goal))
         return list(r["D"]), list(r["A"])
 
@@ -86,6 +107,8 @@ class Vocabulary:
     def counted(self, state: Iterable[str], kind: str, subject) -> list[str]:
         """The tallies that count a goal just achieved (kind `achieved`, a goal) or an event of
         the world (kind `event`, its text)."""
+        if "tally/2" not in self.defined:
+            return []
         return list(self._once("agent_counted(M, S, K, X, Ns)", S=joined(state), K=kind,
                                X=list(subject) if kind == "achieved" else subject)["Ns"])
 
@@ -104,6 +127,8 @@ class Vocabulary:
     # -- the world ------------------------------------------------------------------------
     def chances(self, state: Iterable[str], cycle: int) -> list[tuple[float, list[str]]]:
         """(probability, events): this cycle one of the events happens with that probability."""
+        if "chance/3" not in self.defined:
+            return []
         r = self._once("agent_chances(M, S, C, Cs)", S=joined(state), C=cycle)
         return [(pair[0], list(pair[1])) for pair in r["Cs"]]
 
