@@ -6,7 +6,8 @@ a baseline commit (default b5cdf1d, the last before the agent's vocabulary moved
 the logic files).  Each is measured in a process of its own (each embeds its own
 SWI-Prolog), in rounds that alternate between the two so that a busy machine slows both
 alike; the medians over all rounds and their ratio are printed.  With --sweep, the wall
-time of the whole Figure 4 grid (300 runs on --jobs processes) too.
+time of the whole Figure 4 grid (300 runs on --jobs processes) too, in --sweep-rounds
+alternating rounds (the median of each).
 
 The baseline is checked out with `git worktree` into a temporary folder and run from this
 checkout's .venv (its Python packages are the same), never installed.
@@ -102,6 +103,7 @@ def main(argv=None) -> int:
     p.add_argument("--rounds", type=int, default=3, help="alternating rounds (default 3)")
     p.add_argument("--sweep", action="store_true", help="time the Figure 4 grid too")
     p.add_argument("--jobs", type=int, default=2, help="processes for the sweep (default 2)")
+    p.add_argument("--sweep-rounds", type=int, default=2, help="alternating sweeps (default 2)")
     p.add_argument("--json", action="store_true")
     args = p.parse_args(argv)
     old_path = baseline_path(args.baseline)
@@ -116,8 +118,12 @@ def main(argv=None) -> int:
               "ratio_meta_off": med[("new", "off")] / med[("old", "off")],
               "ratio_meta_on": med[("new", "on")] / med[("old", "on")]}
     if args.sweep:
-        result["sweep_seconds_new"] = sweep("new", args.jobs, None)
-        result["sweep_seconds_old"] = sweep("old", args.jobs, old_path)
+        sweeps = {"new": [], "old": []}
+        for _ in range(args.sweep_rounds):
+            sweeps["new"].append(sweep("new", args.jobs, None))
+            sweeps["old"].append(sweep("old", args.jobs, old_path))
+        result["sweep_seconds_new"] = statistics.median(sweeps["new"])
+        result["sweep_seconds_old"] = statistics.median(sweeps["old"])
         result["ratio_sweep"] = result["sweep_seconds_new"] / result["sweep_seconds_old"]
     if args.json:
         print(json.dumps(result, indent=2))
@@ -130,8 +136,9 @@ def main(argv=None) -> int:
         print(f"  meta level {m:<3} {med[('new', m)]:14.2f} {med[('old', m)]:10.2f} "
               f"{med[('new', m)] / med[('old', m)]:6.2f}x")
     if args.sweep:
-        print(f"Figure 4 grid, 300 runs on {args.jobs} processes: {result['sweep_seconds_new']:.1f} s "
-              f"against {result['sweep_seconds_old']:.1f} s ({result['ratio_sweep']:.2f}x)")
+        print(f"Figure 4 grid, 300 runs on {args.jobs} processes (median of {args.sweep_rounds}): "
+              f"{result['sweep_seconds_new']:.1f} s against {result['sweep_seconds_old']:.1f} s "
+              f"({result['ratio_sweep']:.2f}x)")
     return 0
 
 

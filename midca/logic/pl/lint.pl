@@ -24,7 +24,8 @@ loaded and compiled (so that every definition is known).
 %   method defines, for every clause loaded into Module.
 
 lint(M) :-
-    forall(source(M, C, File, Line, Vs), ignore(lint_clause(M, C, File, Line, Vs))).
+    forall(source(M, C, File, Line, Vs), ignore(lint_clause(M, C, File, Line, Vs))),
+    (   trusted(M) -> true ; sandbox(M) ).
 
 lint_clause(M, C, File, Line, Vs) :-
     action_clause(C, Kind, H, Pre, Del, Add),
@@ -44,6 +45,52 @@ lint_clause(M, (H :- Body), File, Line, _) :-
     owner(rule, H, Owner),
     check_goal(M, Body, File, Line, Owner).
 lint_clause(_, _, _, _, _).
+
+                 /*******************************
+                 *            SANDBOX           *
+                 *******************************/
+
+%   sandbox(+M): in an untrusted domain, note every goal (of a rule, or a
+%   precondition of an operator, event or method) that library(sandbox)
+%   finds reaching outside midca (files, processes, the system, other
+%   modules' predicates), anywhere it leads.  Files found safe are
+%   remembered by name, size and time, so that loading the same domain
+%   again (each run of an experiment does) does not analyse it again.
+
+:- dynamic safe_files/1.
+
+sandbox(M) :-
+    setof(F-T-S, L^C^Vs^( source(M, C, F, L, Vs), time_file(F, T), size_file(F, S) ), Files),
+    (   safe_files(Files)
+    ->  true
+    ;   findall(unsafe(File, Line, Owner, PI),
+                ( source(M, C, File, Line, _), clause_goal(C, Owner, Goal),
+                  unsafe(M, Goal, PI) ),
+                Unsafe),
+        forall(member(unsafe(File, Line, Owner, N/A), Unsafe),
+               note(error, File, Line, "~w calls ~w/~w, which an untrusted domain may not: it reaches outside midca; run `midca --trust ...` if you trust the domain's author", [Owner, N, A])),
+        ( Unsafe == [] -> assertz(safe_files(Files)) ; true )
+    ).
+sandbox(_).                       % a domain of no clauses
+
+%   clause_goal(+Clause, -Owner, -Goal): the goals a loaded clause runs.
+clause_goal(C, Owner, Goal) :-
+    action_clause(C, Kind, H, Pre, _, _),
+    !,
+    is_list(Pre), owner(Kind, H, Owner), member(Goal, Pre).
+clause_goal(C, Owner, Goal) :-
+    method_clause(C, T, _, Pre, _),
+    !,
+    is_list(Pre), owner('method for', T, Owner), member(Goal, Pre).
+clause_goal((H :- Goal), Owner, Goal) :-
+    owner(rule, H, Owner).
+
+unsafe(M, Goal, N/A) :-
+    catch(safe_goal(M:Goal), E, true),
+    nonvar(E),
+    E = error(permission_error(call, sandboxed, Called), _),
+    strip_module(Called, _, G),
+    ( callable(G) -> functor(G, N, A) ; N = G, A = 0 ).
 
 check_effect(M, E, Vs, File, Line, Owner) :-
     (   callable(E), functor(E, N, A), \+ fluent(M, N/A)
@@ -74,24 +121,7 @@ task_defined(M, S) :-
 %   that nothing defines, and every part of it that is not a goal.
 
 check_goal(M, Goal, File, Line, Owner) :-
-    forall(goal_call(M, Goal, Call), check_call(M, Call, File, Line, Owner)),
-    check_safe(M, Goal, File, Line, Owner).
-
-%   check_safe(+M, +Goal, ...): in an untrusted domain, note a call that
-%   library(sandbox) finds reaches outside midca (files, processes, the
-%   system, the Prolog database of other modules), anywhere Goal leads.
-
-check_safe(M, Goal, File, Line, Owner) :-
-    (   trusted(M)
-    ->  true
-    ;   catch(safe_goal(M:Goal), E, true),
-        nonvar(E),
-        E = error(permission_error(call, sandboxed, Called), _)
-    ->  strip_module(Called, _, G),
-        ( callable(G) -> functor(G, N, A) ; N = G, A = 0 ),
-        note(error, File, Line, "~w calls ~w/~w, which an untrusted domain may not: it reaches outside midca; run `midca --trust ...` if you trust the domain's author", [Owner, N, A])
-    ;   true
-    ).
+    forall(goal_call(M, Goal, Call), check_call(M, Call, File, Line, Owner)).
 
 check_call(M, G, File, Line, Owner) :-
     (   \+ callable(G)
