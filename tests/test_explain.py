@@ -7,7 +7,6 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from midca.explain import Episode, Explainer, explain, explain_now
-from midca.explain.text import render
 from midca.logic.domain import Domain, Problem, domains_root
 from midca.planners import plan, validate
 

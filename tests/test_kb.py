@@ -4,7 +4,7 @@ from __future__ import annotations
 import pytest
 
 from midca.logic.domain import Domain, Problem, KbError, domains_root
-from midca.planners import plan, validate
+from midca.planners import validate
 
 from conftest import edit, line_of, midca
 

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 from midca.logic import prolog
-from midca.cycle.agent import Agent
 from midca.logic.domain import domains_root
 
 from conftest import midca

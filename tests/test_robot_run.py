@@ -4,7 +4,7 @@ import os
 import subprocess
 import time
 
-from conftest import MIDCA, midca
+from conftest import MIDCA
 
 ENV = {**os.environ, "ROS_DOMAIN_ID": str(100 + os.getpid() % 50)}     # this run's own domain
 

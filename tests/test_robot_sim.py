@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import time
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -95,13 +94,11 @@ def test_ik_reaches_points_above_the_table_pointing_down(sim):
 def test_pick_a_block_and_place_it_on_another(sim):
     sim.add_block("a", (0.62, 0.12))
     sim.add_block("b", (0.62, -0.05))
-    wall = time.perf_counter()
     picked = sim.pick("left", "a")
     assert picked.ok, picked.reason
     assert sim.pose("a")[2] > TABLE_TOP + BLOCK / 2 + 0.1       # it is up in the air
     placed = sim.place_on("left", "b")
     assert placed.ok, placed.reason
-    assert time.perf_counter() - wall < 10
     sim.step(HZ)                                                 # a second later, still there
     (ax, ay, az), (bx, by, bz) = sim.pose("a"), sim.pose("b")
     assert math.hypot(ax - bx, ay - by) < 0.02
@@ -133,12 +130,11 @@ def test_a_grasp_with_nothing_between_the_fingers_fails(sim):
 
 
 def test_a_reach_far_out_of_reach_fails_within_its_timeout(sim):
-    start, wall = sim.sim_time, time.perf_counter()
+    start = sim.sim_time
     result = sim.reach("right", (1.8, -1.2, 0.4), timeout=2.0)
     assert not result.ok
     assert result.reason == "pose not reached"
-    assert sim.sim_time - start == pytest.approx(2.0, abs=1 / HZ)
-    assert time.perf_counter() - wall < 2.0
+    assert sim.sim_time - start == pytest.approx(2.0, abs=1 / HZ)     # simulated, not wall time
     assert sim.reach("right", (0.6, -0.1, 0.1)).ok                 # and it can come back
 
 
@@ -161,15 +157,14 @@ def test_random_places_follow_the_seed():
     assert places(3) != places(4)
 
 
-def test_simulation_runs_at_least_ten_times_real_time(sim):
+def test_a_step_advances_the_simulated_clock_by_its_period(sim):
+    # How fast the steps run is a benchmark's (benchmarks/robot.py), not a test's.
     for name in "abc":
         sim.add_block(name)
     sim.step(10)
-    start, wall = sim.sim_time, time.perf_counter()
+    start = sim.sim_time
     sim.step(2400)
-    elapsed = time.perf_counter() - wall
-    assert sim.sim_time - start == pytest.approx(10.0)
-    assert elapsed < 1.0, f"{2400 / elapsed:.0f} steps/s"
+    assert sim.sim_time - start == pytest.approx(2400 / HZ)
 
 
 def test_a_free_spot_for_one_arm_is_on_its_side(sim):
