@@ -24,6 +24,8 @@
 %   requires(H,L)   H may be assumed only where literal L holds
 %   cause(R,E), if(R,A)  a causal rule R: where every antecedent A holds, E does
 %   observable(L)   a literal the patterns test but no rule or event names
+%   incompatible(L1,L2)  L1 and L2 never hold at one episode (an integrity
+%                   constraint of the world, such as "the walker is in one cell")
 %   counter(G,L,P), symptom(N,L)  read by the engine, not used here
 % Literals are atoms, or neg(Atom) for a negated atom.
 % Output:
@@ -42,6 +44,7 @@ mention(F) :- pre(_,F).        mention(F) :- pre_not(_,F).
 mention(F) :- add(_,F).        mention(F) :- del(_,F).
 mention(E) :- cause(_,E).      mention(A) :- if(_,A).
 mention(L) :- requires(_,L).   mention(L) :- observable(L).
+mention(L) :- incompatible(L,_).  mention(L) :- incompatible(_,L).
 mention(H) :- hidden(H).
 negative(neg(F)) :- mention(neg(F)).
 fluent(F) :- mention(neg(F)).
@@ -100,6 +103,7 @@ needed(H) :- hyp(H), relevant(H,T).
 :- hyp(H), requires(H,L), relevant(H,T), not holds(L,T).
 % No contradiction, and one derivation a literal (no redundant cause).
 :- holds(F,T), holds(neg(F),T).
+:- incompatible(L1,L2), holds(L1,T), holds(L2,T).
 :- relevant(L,T), #count { rule,R : cause(R,L), applies(R,T) ;
                            event,E : hap(E,T), add(E,L) ;
                            event,E : hap(E,T), del(E,F), L = neg(F) } > 1.

@@ -14,7 +14,7 @@ from midca.cycle.phase import OrderError, Phase, check_order
 from midca.errors import UnknownName, UsageError
 from midca.logic.domain import Domain, Problem, domains_root
 
-from conftest import midca
+from conftest import edit, midca
 
 TOWER_PLANS = [["unstack(d,b)", "putdown(d)", "pickup(c)", "stack(c,b)"],
                ["pickup(d)", "stack(d,c)"],
@@ -343,3 +343,40 @@ def test_an_agent_closed_leaves_no_prolog_module_behind():
         with arsonist(seed=seed) as agent:
             agent.run(2)
     assert prolog.once(count)["N"] == before
+
+
+def test_a_domain_declares_a_strategy_of_its_own(domain_copy):
+    folder = domain_copy("gridworld")
+    (folder / "strategies.pl").write_text("strategy(cautious, [exogenous, learned, explanation]).\n"
+                                          "default_strategy(cautious).\n")
+    calm = {"wind_probability": 0, "quicksand_probability": 0}
+
+    def sources_after_a_trap(strategy):
+        agent = Agent.for_domain(folder, strategy, settings=calm)
+        agent.run(2)
+        agent.world.change(add=["trapped"])               # the walker is stuck, somehow
+        agent.run(1)
+        return agent.strategy, {g["source"] for r in agent.trace.records
+                                if r.phase == "interpret" and r.level == "object"
+                                for g in r.outputs["formulated"] if g["goal"] == ["not(trapped)"]}
+    assert sources_after_a_trap(None) == ("cautious", {"learned rule"})   # the domain's default
+    assert sources_after_a_trap("gda") == ("gda", set())                 # no learned rules in gda
+    with pytest.raises(UnknownName, match="known: exogenous, statistical, gda, cautious"):
+        Agent.for_domain(folder, "greedy")
+
+
+def test_the_problem_picks_the_start_and_its_goal_is_given_when_nothing_is_scheduled(domain_copy, tmp_path):
+    folder = domain_copy("gridworld")
+    edit(folder / "agent.pl", ("scheduled_goal(N, [at(C)]) :- corner(N, C).", ""))
+    start = (folder / "problems" / "start.pl").read_text()
+    near = tmp_path / "near.pl"
+    near.write_text(start.replace("at(c(1,1))", "at(c(5,6))").replace("goal([at(c(6,6))]).",
+                                                                      "goal([at(c(6,5))])."))
+    agent = Agent.for_domain(folder, settings={"wind_probability": 0, "quicksand_probability": 0},
+                             problem=near)
+    summary = agent.run(5)
+    first = summary["goals"][0]
+    assert (first["op"], first["goal"], first["reason"]) == ("formulate", ["at(c(6,5))"],
+                                                             "schedule: scheduled goal 1")
+    assert [g["goal"] for g in summary["goals"] if g["op"] == "achieve"] == [["at(c(6,5))"]]
+    assert summary["score"] == 1 and summary["visits"] == 1

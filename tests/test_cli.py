@@ -205,3 +205,21 @@ def test_check_says_when_nothing_gives_the_agent_a_goal(domain_copy, tmp_path):
     assert r.stdout.splitlines() == ["gridworld: nothing gives the agent a goal: declare "
                                      "scheduled_goal/2 or exogenous_goal/2, or give "
                                      "problems/start.pl a goal/1"]
+
+
+def test_an_experiment_a_domain_declares_runs_its_grid(tmp_path):
+    r = midca("experiment", "gridworld", "wind", "--seeds", "1", "--cycles", "6", "--jobs", "2",
+              "--out", "out", cwd=tmp_path, timeout=300)
+    assert r.returncode == 0, r.stderr
+    rows = (tmp_path / "out" / "runs.csv").read_text().splitlines()
+    assert rows[0] == "strategy,wind_probability,seed,score,visits,gusts,sinkings,cycles,seconds"
+    assert len(rows) == 1 + 6 * 3                       # 6 values, 3 strategies, 1 seed
+    assert (tmp_path / "out" / "wind.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    lines = r.stdout.splitlines()
+    assert lines[0].startswith("Visits to the corners as a function of the wind: mean visits")
+    assert lines[1].split() == ["wind_probability", "exogenous", "statistical", "gda"]
+    assert [line.split()[0] for line in lines[2:8]] == ["0", "0.1", "0.2", "0.3", "0.4", "0.5"]
+    again = midca("experiment", "gridworld", "wind", "--out", "out", cwd=tmp_path)
+    assert again.returncode == 2 and "exists; not overwriting it" in again.stderr
+    unknown = midca("experiment", "gridworld", "rain", cwd=tmp_path)
+    assert unknown.returncode == 2 and "unknown experiment 'rain' of gridworld; known: wind" in unknown.stderr

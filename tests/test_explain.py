@@ -334,3 +334,16 @@ def test_check_names_an_event_no_pattern_can_assume(domain_copy, tmp_path):
     r = midca("check", str(folder), cwd=tmp_path)
     assert any(line.startswith("arsonist/domain.pl:") and "event catchfire/1 is abducible in no "
                "pattern file" in line for line in r.stdout.splitlines()), r.stdout
+
+
+def test_an_integrity_constraint_of_the_patterns_rules_explanations_out(domain_copy):
+    folder = domain_copy("gridworld")
+    d = Domain.load(folder)
+    statics = grid_statics(d)
+    trapped_at_3_2 = [Episode(3, statics | {"at(c(3,2))"}, ("trapped",))]
+    assert explain(d, trapped_at_3_2)[0].events == ((3, "sink(c(3,2))", 1),)
+    (folder / "explain_dry.lp").write_text("% c(3,2) is dry ground after all\n"
+                                           "incompatible(trapped, at(c(3,2))).\n")
+    d = Domain.load(folder)
+    result = explain(d, trapped_at_3_2)
+    assert list(result) == [] and result.unexplained == [(3, "trapped")]

@@ -11,5 +11,8 @@
 abducible(gust(From,To), 1) :- event(gust(From,To)).
 abducible(sink(C), 1) :- event(sink(C)).
 
+% --- the world's constraints: the walker is in one cell -----------------------------
+incompatible(at(X), at(Y)) :- cell(X), cell(Y), X < Y.
+
 % --- goals: counter(Goal, Literal, Priority) ------------------------------------------
 counter(neg(trapped), trapped, 2) :- event(sink(_)).   % climb out
