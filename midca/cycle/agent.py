@@ -52,13 +52,17 @@ class Agent:
         check_order(self.phases)
         check_order(self.meta_phases)
         self.vocabulary = Vocabulary(self.domain)
-        self.meta_domain = Domain.load(META)
-        self._loaded = [self.meta_domain]           # what close() unloads
         strategies, default = self.vocabulary.strategies()
         self.strategy = self.strategy or default
         if self.strategy not in strategies:
             raise UnknownName(f"unknown strategy {self.strategy!r}; known: {', '.join(strategies)}")
-        self.params = apply_settings(self.settings, self.vocabulary, Vocabulary(self.meta_domain))
+        self.meta_domain = Domain.load(META)
+        self._loaded = [self.meta_domain]           # what close() unloads
+        try:
+            self.params = apply_settings(self.settings, self.vocabulary, Vocabulary(self.meta_domain))
+        except UsageError:
+            self.meta_domain.unload()
+            raise
         schedule, repeats = self.vocabulary.schedule()
         if not schedule and self.goal:
             schedule = [tuple(self.goal)]
@@ -108,14 +112,6 @@ class Agent:
 
     def __exit__(self, *exc) -> None:
         self.close()
-
-    @property
-    def meta_enabled(self) -> bool:
-        return self.meta
-
-    @meta_enabled.setter
-    def meta_enabled(self, on: bool) -> None:
-        self.meta = on
 
     # -- running ---------------------------------------------------------------------------
     def _run(self, phase: Phase, ctx, level: str):
