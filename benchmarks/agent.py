@@ -1,11 +1,12 @@
 """The agent's speed against an earlier commit of midca, side by side in one run.
 
-Milliseconds per object-level cycle in the arsonist experiment (gda, fire probability
+Milliseconds of CPU per object-level cycle in the arsonist experiment (gda, fire probability
 0.3, 75 cycles, seeds 0..S-1), with the meta level off and on, for this checkout and for
 a baseline commit (default b5cdf1d, the last before the agent's vocabulary moved into
 the logic files).  Each is measured in a process of its own (each embeds its own
 SWI-Prolog), in rounds that alternate between the two so that a busy machine slows both
-alike; the medians over all rounds and their ratio are printed.  With --sweep, the wall
+alike, as CPU time (what other processes take of the machine does not count); the
+medians over all rounds and their ratio are printed.  With --sweep, the wall
 time of the whole Figure 4 grid (300 runs on --jobs processes) too, in --sweep-rounds
 alternating rounds (the median of each).
 
@@ -47,9 +48,9 @@ for meta in (False, True):
     times = []
     for seed in range(seeds):
         agent = make(seed, meta)
-        started = time.perf_counter()
+        started = time.process_time()
         agent.run(75)
-        times.append((time.perf_counter() - started) / 75 * 1000)
+        times.append((time.process_time() - started) / 75 * 1000)
     out["on" if meta else "off"] = times
 print(json.dumps(out))
 """
@@ -100,7 +101,7 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--baseline", default=BASELINE, help=f"the commit to compare with (default {BASELINE})")
     p.add_argument("--seeds", type=int, default=10, help="runs per measurement (default 10)")
-    p.add_argument("--rounds", type=int, default=3, help="alternating rounds (default 3)")
+    p.add_argument("--rounds", type=int, default=5, help="alternating rounds (default 5)")
     p.add_argument("--sweep", action="store_true", help="time the Figure 4 grid too")
     p.add_argument("--jobs", type=int, default=2, help="processes for the sweep (default 2)")
     p.add_argument("--sweep-rounds", type=int, default=2, help="alternating sweeps (default 2)")
@@ -129,7 +130,7 @@ def main(argv=None) -> int:
         print(json.dumps(result, indent=2))
         return 0
     n = args.seeds * args.rounds
-    print(f"ms per object-level cycle (arsonist, gda, p = 0.3, 75 cycles; median of {n} runs, "
+    print(f"ms of CPU per object-level cycle (arsonist, gda, p = 0.3, 75 cycles; median of {n} runs, "
           f"{args.rounds} alternating rounds)")
     print(f"  {'':14} {'this checkout':>14} {args.baseline:>10} {'ratio':>7}")
     for m in ("off", "on"):

@@ -6,7 +6,7 @@
 :- use_module(library(apply), [maplist/3]).
 :- use_module(library(lists), [member/2]).
 :- use_module(midca_pl(compile), [domain_action/6, owner/3]).
-:- use_module(midca_pl(state), [fluent/2]).
+:- use_module(midca_pl(state), [fluent/2, forget_state_text/1]).
 :- use_module(midca_pl(util), [term_text/2, goal_call/3, message_text/2]).
 
 /** <module> Ground a domain's operators and events, for ASP
@@ -119,7 +119,8 @@ closure(M, Job, Found) :-
     sort(New0, New),
     (   New == []
     ->  Found = Found1
-    ;   forall(member(F, New), assertz(M:F)),
+    ;   forget_state_text(M),
+        forall(member(F, New), assertz(M:F)),
         closure(M, Job, Found)
     ).
 

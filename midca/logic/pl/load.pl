@@ -12,7 +12,7 @@
               [ collect_findings/2, note/5, note_read_error/2, add_source/5,
                 forget_sources/1, included_file/4, trust/1, trusted/1
               ]).
-:- use_module(midca_pl(state), [declare_state/1]).
+:- use_module(midca_pl(state), [declare_state/1, forget_state_text/1]).
 :- use_module(midca_pl(util), [message_text/2]).
 
 /** <module> Loading a domain's files into a module of its own
@@ -86,6 +86,7 @@ next_generation(G) :-
 
 kb_unload(M) :-
     forget_sources(M),
+    forget_state_text(M),
     % SWI-Prolog has no public predicate that deletes a module: its own
     % library(modules) removes temporary modules (the class fresh_module/2
     % gives a domain's) with this one.

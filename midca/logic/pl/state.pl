@@ -12,7 +12,8 @@
             kb_picture/4,                       % +Module, +State, -Lines, -Rest
                                                 % Changing the state
             change/3,                           % +Module, +Deletes, +Adds
-            apply_effects/3                     % +Module, +Deletes, +Adds
+            apply_effects/3,                    % +Module, +Deletes, +Adds
+            forget_state_text/1                 % +Module
           ]).
 :- use_module(library(apply), [maplist/3, exclude/3]).
 :- use_module(library(error), [must_be/2]).
@@ -87,7 +88,12 @@ known_predicates(M, Text) :-
 %   Text-Reason.  Facts are stored in the standard order of terms, whatever
 %   the order of Atoms, so that what enumerates them is deterministic.
 
+kb_set_state(M, Atoms, []) :-
+    text(Atoms),
+    state_text_(M, Text), Text == Atoms,     % already the state: nothing to redo
+    !.
 kb_set_state(M, Atoms, Errors) :-
+    forget_state_text(M),
     forall(fluent(M, N/A), ( functor(H, N, A), retractall(M:H) )),
     (   text(Atoms)                   % the whole state as one text "[a,b]": one parse
     ->  joined_terms(Atoms, M, Terms, Errors)
@@ -95,7 +101,21 @@ kb_set_state(M, Atoms, Errors) :-
         checked_list(Atoms, M, atom, Terms, Errors)
     ),
     sort(Terms, Sorted),
-    forall(member(T, Sorted), assertz(M:T)).
+    forall(member(T, Sorted), assertz(M:T)),
+    (   text(Atoms), Errors == [] -> assertz(state_text_(M, Atoms)) ; true ).
+
+%   state_text_(Module, Text): Module's state is what Text says, as it was
+%   last set; every change of the state forgets it (forget_state_text/1),
+%   so that setting the same state again, as the cycle's phases do one
+%   after the other, costs a comparison instead of a parse.
+:- dynamic state_text_/2.
+
+%!  forget_state_text(+Module) is det.
+%
+%   Module's state is about to change by other means than kb_set_state/3.
+
+forget_state_text(M) :-
+    retractall(state_text_(M, _)).
 
 text(T) :- atom(T), T \== [], !.
 text(T) :- string(T).
@@ -238,6 +258,7 @@ apply_effects(M, Del, Add) :-
 %   effect really removed and added, for undo/3.
 
 effects(M, Del, Add, Removed, Added) :-
+    forget_state_text(M),
     removed(Del, M, Removed),
     added(Add, M, Added).
 
@@ -252,5 +273,6 @@ added([A|As], M, Rs) :-
     added(As, M, Rs1).
 
 undo(M, Removed, Added) :-
+    forget_state_text(M),
     forall(member(A, Added), retract(M:A)),
     forall(member(R, Removed), assertz(M:R)).
