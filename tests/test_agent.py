@@ -13,6 +13,7 @@ from midca.cycle.object.intend import Intend
 from midca.cycle.phase import OrderError, Phase, check_order
 from midca.errors import UnknownName, UsageError
 from midca.logic.domain import Domain, Problem, domains_root
+from midca.logic.vocabulary import Vocabulary
 
 from conftest import edit, midca
 
@@ -380,3 +381,18 @@ def test_the_problem_picks_the_start_and_its_goal_is_given_when_nothing_is_sched
                                                              "schedule: scheduled goal 1")
     assert [g["goal"] for g in summary["goals"] if g["op"] == "achieve"] == [["at(c(6,5))"]]
     assert summary["score"] == 1 and summary["visits"] == 1
+
+
+def test_the_events_of_a_cycle_happen_together_from_the_state_it_began_in():
+    from midca.cycle.world import SimWorld
+    grid = Domain.load("gridworld")
+    start = Problem.load(domains_root() / "gridworld" / "problems" / "start.pl").init
+    on_sand = (start - {"at(c(1,1))"}) | {"at(c(3,2))"}              # c(3,2) is quicksand
+    world = SimWorld(grid, on_sand, seed=0)
+    Vocabulary(grid).set_parameter("wind_probability", 1.0)
+    Vocabulary(grid).set_parameter("quicksand_probability", 1.0)
+    happened = world.happen(1)
+    assert [h.event.split("(")[0] for h in happened] == ["sink", "gust"]
+    gust = happened[1]
+    assert gust.deletes == ("at(c(3,2))",)        # the gust saw the walker free: the sinking had not yet
+    assert "trapped" in world.state and gust.adds[0] in world.state and "at(c(3,2))" not in world.state

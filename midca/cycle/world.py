@@ -33,27 +33,13 @@ class World(Protocol):
     """What the cycle asks of a world; the built-in one and the robot's both offer it."""
     events: list[Happening]
 
-    def happen(self, cycle: int) -> list[Happening]:
-        """Draw this cycle's events: for each chance(Cycle, P, Events), one of Events with P.
-
-        The events drawn in one cycle happen together: each one's preconditions are those of
-        the state the cycle began in, and their effects are applied at once (the deletes of
-        all, then the adds of all), so no event of a cycle sees another's effects."""
-        start, happened = self.state, []
-        for probability, events in self.vocabulary.chances(start, cycle):
-            if events and self.rng.random() < probability:
-                event = self.rng.choice(events)
-                t = self.domain.apply_event(start, event)
-                if t.ok:
-                    happened.append(Happening(cycle, event, tuple(sorted(start - t.state)),
-                                              tuple(sorted(t.state - start))))
-        if happened:
-            deletes = {a for h in happened for a in h.deletes}
-            adds = {a for h in happened for a in h.adds}
-            self.state = (start - deletes) | adds
-        self.events += happened
-        return happened
-
+    def happen(self, cycle: int) -> list[Happening]: ...       # this cycle's events (Simulate)
+    def receive(self) -> dict[str, list]: ...                  # messages by topic (Perceive)
+    def observe(self) -> frozenset: ...                        # the state as perceived
+    def operationalise(self, action: str) -> list: ...         # an action's skills (Plan)
+    def act(self, action: str, skills=None) -> Transition: ...   # γ (Act); pending: still under way
+    def cancel(self) -> None: ...                              # stop the action under way (Act)
+    def goal_achieved(self, goal: Iterable[str]) -> frozenset: ...  # the world's answer (Evaluate)
     def change(self, add: Iterable[str] = (), remove: Iterable[str] = ()) -> frozenset: ...
 
 
@@ -85,18 +71,27 @@ class SimWorld:
             self.state = t.state
         return t
 
+    def cancel(self) -> None:
+        """Nothing is ever under way here: an action is done when act returns."""
+
     def happen(self, cycle: int) -> list[Happening]:
-        """Draw this cycle's events: for each chance(Cycle, P, Events), one of Events with P."""
-        happened = []
-        for probability, events in self.vocabulary.chances(self.state, cycle):
+        """Draw this cycle's events: for each chance(Cycle, P, Events), one of Events with P.
+
+        The events drawn in one cycle happen together: each one's preconditions are those of
+        the state the cycle began in, and their effects are applied at once (the deletes of
+        all, then the adds of all), so no event of a cycle sees another's effects."""
+        start, happened = self.state, []
+        for probability, events in self.vocabulary.chances(start, cycle):
             if events and self.rng.random() < probability:
                 event = self.rng.choice(events)
-                t = self.domain.apply_event(self.state, event)
+                t = self.domain.apply_event(start, event)
                 if t.ok:
-                    h = Happening(cycle, event, tuple(sorted(self.state - t.state)),
-                                  tuple(sorted(t.state - self.state)))
-                    self.state = t.state
-                    happened.append(h)
+                    happened.append(Happening(cycle, event, tuple(sorted(start - t.state)),
+                                              tuple(sorted(t.state - start))))
+        if happened:
+            deletes = {a for h in happened for a in h.deletes}
+            adds = {a for h in happened for a in h.adds}
+            self.state = (start - deletes) | adds
         self.events += happened
         return happened
 
