@@ -55,7 +55,7 @@ def test_meta_switch_and_bad_commands(console):
     assert console.handle("meta maybe") == "meta on|off"
     assert console.handle("skp 3") == "unknown command 'skp'; type help for the commands"
     assert console.handle("skip -1") == "skip N: N must be at least 1"
-    assert console.handle("memory stat").startswith("unknown memory key 'stat'; known: actions,")
+    assert console.handle("memory stat").startswith("unknown memory key 'stat'; known: acting, actions,")
     assert console.handle("quit") is None
 
 

@@ -39,6 +39,7 @@ KEYS = [
     Key("score", "evaluate", "the value of the goals achieved so far"),
     Key("tallies", "evaluate", "the domain's counters (tally/2): name -> count"),
     Key("actions", "act", "actions sent to the world"),
+    Key("acting", "act", "the action a world (a robot) is still carrying out, or None"),
     # components the meta level may replace
     Key("planner", "components", "the planner the Plan phase uses"),
     # the meta level

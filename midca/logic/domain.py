@@ -225,6 +225,7 @@ class Transition:
     failed_step: int = 0           # 1-based index of the action that failed
     failed_action: str = ""
     reason: str = ""
+    pending: bool = False          # a world (a robot) is still carrying the action out
 
 
 Discrepancy = tuple  # (cycle or None, expected literals, observed literals)

@@ -7,27 +7,44 @@ from midca.cycle.phase import Phase
 class Act(Phase):
     """Send the next action (with its skills, on a robot) to the world.  What γ(s, α) predicts
     is expected; the next Interpret compares it with what is perceived.  An action the world
-    refuses empties the plan, so that Plan plans again."""
+    refuses empties the plan, so that Plan plans again.
+
+    A robot may still be carrying an action out when the cycle's wait is up: it stays
+    `acting`, nothing is expected of it yet, and the next cycle goes on with it, unless the
+    plan no longer starts with it (the goal it served was changed or dropped): then it is
+    cancelled, and the robot stops where it is."""
     name = "act"
-    reads = ("plan", "state", "actions", "skills")
-    writes = ("plan", "expected", "actions", "skills")
+    reads = ("plan", "state", "actions", "skills", "acting")
+    writes = ("plan", "expected", "actions", "skills", "acting")
     after = ("plan",)
 
     def run(self, mem, ctx):
         steps = mem.get("plan") or []
+        out = {}
+        acting = mem.get("acting")
+        if acting is not None and (not steps or steps[0] != acting):
+            ctx.world.cancel()
+            mem.set("acting", None)
+            out["cancelled"] = acting
         if not steps:
             mem.set("expected", mem.get("state"))
-            return {"action": None}
+            return {"action": None, **out}
         action, rest = steps[0], steps[1:]
         skills = mem.get("skills") or []
         aligned = len(skills) == len(steps)          # else the world operationalises it now
+        if mem.get("acting") is None:
+            mem.set("actions", (mem.get("actions") or []) + [action])
         t = ctx.world.act(action, skills[0] if aligned else None)
+        if t.pending:
+            mem.set("acting", action)
+            mem.set("expected", None)                # nothing to expect of it halfway
+            return {"action": action, "under_way": True, **out}
+        mem.set("acting", None)
         mem.set("skills", skills[1:] if aligned else [])
-        mem.set("actions", (mem.get("actions") or []) + [action])
         if not t.ok:
             mem.set("plan", [])
             mem.set("expected", mem.get("state"))
-            return {"action": action, "failed": t.reason}
+            return {"action": action, "failed": t.reason, **out}
         mem.set("plan", rest)
         mem.set("expected", t.state)
-        return {"action": action}
+        return {"action": action, **out}

@@ -9,7 +9,7 @@ class Plan(Phase):
     plan from the planner in use (which the meta level may replace).  Each action is then
     operationalised into the world's skills (a robot's; none for the built-in world)."""
     name = "plan"
-    reads = ("current", "state", "plan", "plan_for", "planner")
+    reads = ("current", "state", "plan", "plan_for", "planner", "acting")
     writes = ("plan", "plan_for", "last_plan", "skills")
     after = ("intend",)
     shown = ("current", "plan", "planner")
@@ -22,7 +22,11 @@ class Plan(Phase):
             return {"goal": None}
         state, stored = mem.get("state"), mem.get("plan") or []
         planner = mem.get("planner") or "htn"
-        if mem.get("plan_for") == goal and stored and validate(ctx.domain, state, stored, goal).ok:
+        # While an action is under way its state is halfway, which no plan starts from: the
+        # plan stands as long as its goal does.
+        under_way = mem.get("acting") is not None and stored and stored[0] == mem.get("acting")
+        if mem.get("plan_for") == goal and stored and (
+                under_way or validate(ctx.domain, state, stored, goal).ok):
             mem.set("last_plan", "kept")
             return {"goal": list(goal), "kept": len(stored), "planner": planner}
         result = plan(ctx.domain, state, goal, ctx.planner_limits or Limits(max_seconds=10),
