@@ -1,16 +1,24 @@
-"""The simulated Baxter's speed: physics steps per second in DIRECT mode, and one tower's wall time.
+"""The simulated Baxter over ROS 2 (rclpy): the physics, the skill action, the joint states,
+and the 75-cycle tower scenario, side by side with the same work done without ROS.
 
-1. Steps a second of `Sim` with the arsonist world's pieces on the table, against real
-   time (240 steps a simulated second): the ratio says how much faster than real time.
-2. The agent driving the robot node (a separate process, over Cyclone DDS on loopback)
-   from the first command until its first finished tower is scored.
+1. Physics: steps a second of `Sim` in DIRECT mode with the arsonist world's pieces, for
+   the simple model and (when example-robot-data is installed) the full one.
+2. The skill action, agent to node in two processes: skill sent -> first feedback, and
+   goal -> result for a skill with no motion (`home` before any arm has moved), which is
+   the action's own overhead.
+3. /robot/joint_states as heard by an rclpy subscriber in a third process: messages a
+   second over --listen seconds.
+4. The tower scenario (`midca run --robot sim --strategy exogenous`, 75 cycles): the agent
+   over rclpy against the node, next to the built-in world's 75 cycles (no fires, so the
+   same goals and actions) plus the physics of the same skills run on a `Sim` in this
+   process; the ratio is robot / (built-in + physics).
 
-Both for the simple model and, side by side in the same run, the full one (when
-example-robot-data is installed); medians, and the ratio full / simple.
+Medians of --runs runs.
 
-    .venv/bin/python benchmarks/robot.py [--runs 3]
+    .venv/bin/python benchmarks/robot.py [--runs 3] [--goals 50] [--listen 3]
 """
-import os
+import argparse
+import json
 import statistics
 import subprocess
 import sys
@@ -18,72 +26,165 @@ import time
 
 from midca.cycle.agent import Agent
 from midca.logic.domain import Domain, Problem, domains_root
-from midca.robot import transport
+from midca.logic.vocabulary import Vocabulary
+from midca.robot import ros
+from midca.robot.launch import NodeOptions, connect
 from midca.robot.node import domain_pieces, lay_out
 from midca.robot.sim import HZ, Sim
+from midca.robot.skills import Skills
 from midca.robot.world import RobotWorld
+
+DOMAIN = "arsonist"
+NO_FIRES = {"fire_probability": 0}
+
+LISTENER = r"""
+import sys, time
+from midca.robot import ros
+from midca.robot.protocol import JOINT_STATES
+seconds = float(sys.argv[1])
+with ros.started() as context:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from sensor_msgs.msg import JointState
+    node = rclpy.create_node("midca_benchmark_listener", context=context)
+    stamps = []
+    node.create_subscription(JointState, JOINT_STATES, lambda m: stamps.append(time.monotonic()), 100)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    deadline = time.monotonic() + 15
+    while not stamps and time.monotonic() < deadline:        # discovery
+        executor.spin_once(timeout_sec=0.1)
+    stamps.clear()
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.05)
+    print(len(stamps) / seconds)
+    node.destroy_node()
+"""
+
+
+def start_state():
+    return Problem.load(domains_root() / DOMAIN / "problems" / "start.pl").init
 
 
 def steps_per_second(model: str, repeats: int = 5, steps: int = 2400) -> float:
-    domain = Domain.load("arsonist")
-    start = Problem.load(domains_root() / "arsonist" / "problems" / "start.pl").init
-    rates = []
+    domain, rates = Domain.load(DOMAIN), []
     for seed in range(repeats):
         with Sim(seed=seed, model=model) as sim:
-            lay_out(sim, domain_pieces(domain, start))
+            lay_out(sim, domain_pieces(domain, start_state()))
             started = time.perf_counter()
             sim.step(steps)
             rates.append(steps / (time.perf_counter() - started))
     return statistics.median(rates)
 
 
-def one_tower(model: str, seed: int = 0, max_cycles: int = 40) -> tuple[float, int, bool]:
-    """Wall seconds and cycles until the first tower scores (or max_cycles), and whether it did."""
-    env = {**os.environ, "ROS_DOMAIN_ID": str(120 + os.getpid() % 50)}
-    os.environ.update(env)
-    node = subprocess.Popen([sys.executable, "-m", "midca", "robot", "sim", "--seed", str(seed),
-                             "--max-seconds", "300", "--model", model], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        domain = Domain.load("arsonist")
-        start = Problem.load(domains_root() / "arsonist" / "problems" / "start.pl").init
-        with transport.Bus() as bus:
-            world = RobotWorld(domain, start, bus)
-            world.wait_ready()
-            agent = Agent(domain, world, strategy="exogenous", meta=True)
-            started = time.perf_counter()
-            while agent.memory.get("tallies")["towers"] == 0 and agent.cycle < max_cycles:
-                agent.run_cycle()
-            return time.perf_counter() - started, agent.cycle, agent.memory.get("tallies")["towers"] > 0
-    finally:
-        node.kill()
-        node.wait(timeout=10)
+def skill_latency(goals: int, listen: float) -> tuple[list, list, float]:
+    """First-feedback and goal-to-result times (s) of `goals` no-motion skills, and the
+    joint states' rate another process hears, all against one node."""
+    domain = Domain.load(DOMAIN)
+    with connect(NodeOptions(max_seconds=120)) as (link, alive):
+        world = RobotWorld(domain, start_state(), link)
+        world.wait_ready(alive=alive)
+        feedback, result = [], []
+        for _ in range(goals):
+            first = []
+            sent = time.perf_counter()
+            goal = link.client.send_goal_async(link.Skill.Goal(skill="home", args=[]),
+                                               feedback_callback=lambda m: first.append(time.perf_counter()))
+            world._wait(goal.done, time.monotonic() + 10)
+            answer = goal.result().get_result_async()
+            world._wait(answer.done, time.monotonic() + 10)
+            result.append(time.perf_counter() - sent)
+            feedback.append(first[0] - sent if first else float("nan"))
+        heard = subprocess.run([sys.executable, "-c", LISTENER, str(listen)], capture_output=True,
+                               text=True, env=ros.child_environment(), timeout=60)
+        rate = float(heard.stdout.strip() or "nan")
+    return feedback, result, rate
+
+
+def built_in_run(cycles: int) -> tuple[float, dict, list]:
+    """Seconds of the built-in world's run, its summary and its actions."""
+    with Agent.for_domain(DOMAIN, "exogenous", settings=NO_FIRES) as agent:
+        started = time.perf_counter()
+        summary = agent.run(cycles)
+        return time.perf_counter() - started, summary, list(agent.memory.get("actions"))
+
+
+def physics_of(actions: list) -> float:
+    """Seconds the actions' skills take on a Sim in this process, without ROS."""
+    domain = Domain.load(DOMAIN)
+    vocabulary, state = Vocabulary(domain), start_state()
+    with Sim() as sim:
+        lay_out(sim, domain_pieces(domain, state))
+        skills, spent = Skills(sim), 0.0
+        for action in actions:
+            for name, args in vocabulary.skills(state, action):
+                started = time.perf_counter()
+                done = skills.run(name, list(args))
+                spent += time.perf_counter() - started
+                if not done.ok:
+                    raise SystemExit(f"physics: {action}: {name} {args} failed: {done.reason}")
+            state = domain.apply(state, [action]).state
+    return spent
+
+
+def robot_run(cycles: int) -> tuple[float, dict]:
+    """Seconds of the agent's cycles over rclpy against a node of its own, and the summary."""
+    domain = Domain.load(DOMAIN)
+    with connect(NodeOptions(max_seconds=60 + 10 * cycles)) as (link, alive):
+        world = RobotWorld(domain, start_state(), link)
+        world.wait_ready(alive=alive)
+        agent = Agent(domain, world, "exogenous")
+        started = time.perf_counter()
+        summary = agent.run(cycles)
+        return time.perf_counter() - started, summary
+
+
+def ms(values) -> str:
+    return f"{1000 * statistics.median(values):.2f} ms"
 
 
 def main() -> int:
-    import argparse
     from midca.robot.models import find_full
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=int, default=3, help="tower runs a model (default 3)")
-    runs = parser.parse_args().runs
-    chosen = ["simple"] + (["full"] if find_full() else [])
-    if len(chosen) == 1:
-        print("(example-robot-data is not installed: the simple model only)")
-    rates, towers = {}, {}
-    for model in chosen:
-        rates[model] = steps_per_second(model)
-        print(f"{model:>6}: physics, DIRECT mode: {rates[model]:,.0f} steps/s (median of 5), "
-              f"{rates[model] / HZ:.1f}x real time ({HZ} steps a simulated second)", flush=True)
-        results = [one_tower(model, seed) for seed in range(runs)]
-        built = [t for t, _, ok in results if ok]
-        towers[model] = statistics.median(built) if built else float("nan")
-        print(f"{model:>6}: one tower on the robot, from the first command to its score: "
-              f"median {towers[model]:.1f} s of the {len(built)} of {runs} runs that built one ("
-              + ", ".join(f"{t:.1f} s/{c} cycles" + ("" if ok else " without a tower")
-                          for t, c, ok in results) + ")", flush=True)
-    if "full" in rates:
-        print(f"full / simple: steps/s {rates['full'] / rates['simple']:.2f}, "
-              f"tower time {towers['full'] / towers['simple']:.2f}")
+    parser.add_argument("--runs", type=int, default=3, help="tower scenario runs (default 3)")
+    parser.add_argument("--goals", type=int, default=50, help="skills timed for latency (default 50)")
+    parser.add_argument("--listen", type=float, default=3.0, help="seconds the joint-state listener hears")
+    parser.add_argument("--cycles", type=int, default=75)
+    parser.add_argument("--json", action="store_true", help="print the figures as JSON too")
+    args = parser.parse_args()
+    ros.environment()
+    out = {}
+
+    for model in ["simple"] + (["full"] if find_full() else []):
+        rate = out[f"steps_per_second_{model}"] = steps_per_second(model)
+        print(f"physics, {model} model: {rate:,.0f} steps/s (median of 5), {rate / HZ:.1f}x real time")
+
+    feedback, result, hz = skill_latency(args.goals, args.listen)
+    out.update(first_feedback_ms=1000 * statistics.median(feedback),
+               goal_to_result_ms=1000 * statistics.median(result), joint_states_hz=hz)
+    print(f"skill action, {args.goals} goals with no motion: first feedback {ms(feedback)}, "
+          f"goal -> result {ms(result)} (medians)")
+    print(f"/robot/joint_states heard by an rclpy subscriber in another process: {hz:.1f} Hz")
+
+    rows = []
+    for run in range(args.runs):
+        built, summary, actions = built_in_run(args.cycles)
+        physics = physics_of(actions)
+        robot, on_robot = robot_run(args.cycles)
+        rows.append((built, physics, robot))
+        print(f"  run {run + 1}: built-in {built:.2f} s (score {summary['score']}, "
+              f"towers {summary['towers']}), physics {physics:.2f} s, robot {robot:.2f} s "
+              f"(score {on_robot['score']}, towers {on_robot['towers']}), "
+              f"ratio {robot / (built + physics):.2f}", flush=True)
+    built, physics, robot = (statistics.median(column) for column in zip(*rows))
+    ratio = statistics.median(r / (b + p) for b, p, r in rows)
+    out.update(built_in_s=built, physics_s=physics, robot_s=robot, ratio=ratio)
+    print(f"tower scenario, {args.cycles} cycles (medians of {args.runs}): built-in {built:.2f} s + "
+          f"physics {physics:.2f} s = {built + physics:.2f} s; over rclpy {robot:.2f} s: "
+          f"ratio {ratio:.2f}")
+    if args.json:
+        print(json.dumps(out))
     return 0
 
 

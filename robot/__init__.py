@@ -1,1 +1,1 @@
-"""The simulated Baxter, its ROS 2 transport, the robot node, and the agent's world on it."""
+"""The simulated Baxter, the robot node that serves it over ROS 2 (rclpy), and the agent's world on it."""

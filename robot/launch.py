@@ -5,8 +5,8 @@
 stops it on exit (`connect`):
 
     options = NodeOptions(domain="gridworld", seed=3, drop_prob=0.2)
-    with connect(options) as (bus, alive):
-        ...                                      # RobotWorld(domain, start, bus)
+    with connect(options) as (link, alive):
+        ...                                      # RobotWorld(domain, start, link)
 
 An option is a field of `NodeOptions` and a line of `add_arguments`; the child's argv
 (`to_argv`) and the arguments of `midca.robot.node.main` (`node_arguments`) follow from
@@ -36,6 +36,7 @@ class NodeOptions:
     pose_noise: float = 0.0        # metres
     drop_prob: float = 0.0
     fail_skill: str | None = None
+    pace: float = 0.0              # simulated seconds per wall second (0: as fast as it can)
 
     @classmethod
     def from_args(cls, args: argparse.Namespace, **given) -> "NodeOptions":
@@ -49,7 +50,9 @@ class NodeOptions:
             raise UsageError("--drop-prob must be between 0 and 1")
         if not 0 <= self.pose_noise <= 0.05:
             raise UsageError("--pose-noise must be between 0 and 0.05 (metres)")
-        from midca.robot.node import SKILLS
+        if not 0 <= self.pace <= 100:
+            raise UsageError("--pace must be between 0 (as fast as it can) and 100")
+        from midca.robot.protocol import SKILLS
         if self.fail_skill is not None and self.fail_skill not in SKILLS:
             raise UsageError(f"unknown skill {self.fail_skill!r} for --fail-skill; "
                              f"known: {', '.join(SKILLS)}")
@@ -75,8 +78,10 @@ class NodeOptions:
 
     def node_arguments(self) -> dict:
         """The keyword arguments of `midca.robot.node.main`: all but the domain, which
-        gives the node its pieces."""
-        return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "domain"}
+        gives the node its pieces; the rest are the node's ROS 2 parameters (a string
+        parameter has no None: no failing skill is "")."""
+        return {f.name: "" if getattr(self, f.name) is None else getattr(self, f.name)
+                for f in fields(self) if f.name != "domain"}
 
 
 def add_arguments(p: argparse.ArgumentParser, when: str = "") -> None:
@@ -93,6 +98,9 @@ def add_arguments(p: argparse.ArgumentParser, when: str = "") -> None:
     p.add_argument("--drop-prob", type=float, default=default.drop_prob,
                    help=f"{when}probability that the robot drops a picked block (default 0)")
     p.add_argument("--fail-skill", help=f"{when}a skill the robot always fails (fault injection)")
+    p.add_argument("--pace", type=float, default=default.pace, metavar="RATE",
+                   help=f"{when}simulated seconds per wall second: 1 moves like the real robot, "
+                        "0 (the default) as fast as the machine can")
 
 
 def run_node(options: NodeOptions) -> int:
@@ -114,24 +122,27 @@ def run_node(options: NodeOptions) -> int:
 
 @contextlib.contextmanager
 def connect(options: NodeOptions | None = None):
-    """(bus, alive): a bus to the robot node, and whether the node still runs.
+    """(link, alive): the agent's ROS 2 link to the robot node, and whether the node still runs.
 
-    With `options`, the node is started here as `midca robot sim` and stopped on exit;
-    without, it is one already running.  When the connection is lost because the node
-    exited, the RobotLost error says so, with the last line the node wrote on its
+    With `options`, the node is started here as `midca robot sim` (a child process, with
+    midca's ROS 2 environment) and stopped on exit; without, it is one already running on
+    the ROS 2 network this process is set up for.  When the connection is lost because the
+    node exited, the RobotLost error says so, with the last line the node wrote on its
     standard error.
     """
-    from midca.robot import transport
-    from midca.robot.world import RobotLost
+    from midca.robot import ros
+    from midca.robot.world import RobotLink, RobotLost
     child = None
     with tempfile.TemporaryFile("w+") as log:
         if options is not None:
             child = subprocess.Popen([sys.executable, "-m", "midca", *options.to_argv()],
-                                     stdout=subprocess.DEVNULL, stderr=log)
+                                     stdout=subprocess.DEVNULL, stderr=log,
+                                     env=ros.child_environment())
         try:
-            with transport.Bus() as bus:
+            with ros.started() as context:
+                link = RobotLink(context)
                 try:
-                    yield bus, (lambda: child is None or child.poll() is None)
+                    yield link, (lambda: child is None or child.poll() is None)
                 except RobotLost as e:
                     if child is None or child.poll() is None:
                         raise
@@ -139,16 +150,21 @@ def connect(options: NodeOptions | None = None):
                     said = [line for line in log.read().splitlines() if line.strip()][-1:]
                     raise RobotLost(f"{e} (the robot node exited with code {child.returncode}"
                                     + (f": {said[0]}" if said else "") + ")") from None
+                finally:
+                    link.close()
         finally:
             if child is not None:
                 _stop(child)
 
 
 def _stop(child: subprocess.Popen, seconds: float = 10) -> None:
+    """SIGTERM (the node shuts down cleanly), then SIGKILL if it has not within `seconds`."""
     child.terminate()
     try:
         child.wait(timeout=seconds)
     except subprocess.TimeoutExpired:
         child.kill()
         child.wait()
-
+    if child.returncode < 0:                 # killed: its shared memory stays behind
+        from midca.robot import ros
+        ros.clean_shared_memory()

@@ -1,31 +1,53 @@
-"""`midca robot sim`: the simulated Baxter as a ROS 2 node of its own (a separate process).
+"""`midca robot sim`: the simulated Baxter as a ROS 2 node (rclpy), in a process of its own.
 
-Topics (ROS names; over DDS each is `rt` + the name):
+Interfaces (robot/protocol.py lists them): /robot/joint_states (sensor_msgs/JointState),
+/robot/objects (midca_msgs/ObjectsSeen), Baxter's /robot/limb/<arm>/joint_command
+(baxter_core_msgs/JointCommand, position mode), and the action /robot/skill
+(midca_msgs/action/Skill).
 
-| topic | type | direction |
-|---|---|---|
-| /robot/joint_states | sensor_msgs/msg/JointState | published, >= 50 Hz |
-| /robot/objects | std_msgs/msg/String, JSON {"poses": {name: [x, y, z]}, "held": [name]} | published, 10 Hz; poses noisy under `--pose-noise` |
-| /robot/feedback | std_msgs/msg/String, JSON {id, code, reason} | published per command |
-| /robot/skill | std_msgs/msg/String, JSON {id, skill, args} | subscribed |
-| /robot/limb/left/joint_command, /robot/limb/right/joint_command | baxter_core_msgs/msg/JointCommand | subscribed |
+One thread owns the simulation: the main loop steps the physics, runs the skills and
+publishes.  At the default pace (0: as fast as the machine can) the physics runs only
+within a skill and for a while after a joint command; the world at rest waits between
+skills, so the same skills in the same order end the same way however busy the machine
+is (a piece let go or dropped comes to rest within its skill).  At a pace above 0 the
+physics runs all the time, as the real robot's world does.
 
-Feedback codes are the original's: 0 not started, 1 in progress, 2 complete, 3 failed.
-The node runs at most `max_seconds` of wall time and then stops by itself.
+The ROS 2 executor spins in threads of its own and only passes requests in: a skill's
+goal is queued for the main loop, whose progress the action's execute callback reports
+as feedback and then as its result; a cancel marks the skill, which stops at the next
+physics step with the arms held where they are.  The node runs until `max_seconds`
+pass or it is asked to stop (SIGINT, SIGTERM), then shuts down cleanly.
 """
 from __future__ import annotations
 
-import json
+import queue
 import random
+import signal
+import sys
+import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
-from midca.robot import transport as t
-from midca.robot.sim import APPROACH, LIFT, Sim, SkillResult
+from midca.robot import ros
+from midca.robot.protocol import ARMS, JOINT_STATES, OBJECTS, QUEUED, SKILL, limb_command
+from midca.robot.sim import Sim, SkillResult
+from midca.robot.skills import Skills
 
-NOT_STARTED, IN_PROGRESS, COMPLETE, FAILED = 0, 1, 2, 3
-JOINT_PERIOD = 0.015          # seconds between joint states: about 66 Hz
-OBJECT_PERIOD = 0.1
+SWITCH_INTERVAL = 0.0005       # seconds between the GIL's hand-overs (Python's default: 0.005)
+IDLE_WAIT = 0.002              # seconds the idle loop waits for a skill or a command
+COMMAND_SECONDS = 5.0          # seconds the physics runs on after a joint command, for the arm to get there
+RESULT_KEPT = 10               # seconds a finished skill's result waits to be fetched: every
+                               # goal still kept is in each status message the server sends
+PARAMETERS = {                 # name -> default: the node's ROS 2 parameters
+    "model": "simple",         # simple (primitive shapes) or full (Rethink's meshes)
+    "seed": 0,                 # for the layout, the noise and the faults
+    "pose_noise": 0.0,         # metres: the standard deviation of the noise on published poses
+    "drop_prob": 0.0,          # the probability that a raised piece drops
+    "fail_skill": "",          # a skill that always fails (fault injection)
+    "pace": 0.0,               # simulated seconds per wall second (0: as fast as it can)
+    "joint_rate": 66.0,        # Hz of /robot/joint_states
+    "objects_rate": 10.0,      # Hz of /robot/objects
+}
 
 
 @dataclass(frozen=True)
@@ -39,184 +61,227 @@ class Piece:
     on: str | None = None
 
 
-class RobotNode:
-    """The node's topics around a `Sim`.
+class Interrupted(Exception):
+    """A skill's physics stopped because its goal was cancelled."""
 
-    `pose_noise` is the standard deviation (metres) of Gaussian noise added to each
-    published coordinate: what the robot's camera would get wrong.  Noise and dropped
-    blocks draw from random generators of their own, both seeded by `seed`.
-    """
 
-    def __init__(self, sim: Sim, bus, drop_prob: float = 0.0, fail_skill: str | None = None,
-                 seed: int = 0, pose_noise: float = 0.0):
-        self.sim, self.bus = sim, bus
-        self.rng = random.Random(seed)
-        self.noise = random.Random(f"noise {seed}")
-        self.drop_prob, self.fail_skill, self.pose_noise = drop_prob, fail_skill, pose_noise
-        self.arm: str | None = None               # the hand the current action uses
-        self.placing: tuple | None = None         # where the piece being put down is to rest
-        self.joints = bus.publisher("/robot/joint_states", t.JointState_)
-        self.objects = bus.publisher("/robot/objects", t.String_)
-        self.feedback = bus.publisher("/robot/feedback", t.String_)
-        self.skills = bus.subscription("/robot/skill", t.String_)
-        self.limbs = {arm: bus.subscription(f"/robot/limb/{arm}/joint_command", t.JointCommand_)
-                      for arm in ("left", "right")}
-        self._last_joint = self._last_objects = 0.0
-        sim.watchers.append(lambda _sim: self.publish())
+@dataclass
+class Job:
+    """A skill between the executor's thread (which reports it) and the main loop (which
+    runs it); `changed` is notified at every change."""
+    skill: str
+    args: list
+    stage: str = QUEUED
+    done: bool = False
+    ok: bool = False
+    reason: str = ""
+    cancel: bool = False
+    cancelled: bool = False
+    changed: threading.Condition = field(default_factory=threading.Condition)
 
-    def publish(self, force: bool = False) -> None:
-        now = time.monotonic()
-        if force or now - self._last_joint >= JOINT_PERIOD:
-            names, pos, vel, eff = self.sim.joint_states()
-            self.joints.publish(t.JointState_(t.Header_(t.Time_.now(), "base"), names, pos, vel, eff))
-            self._last_joint = now
-        if force or now - self._last_objects >= OBJECT_PERIOD:
-            poses = {name: self.seen(name) for name in self.sim.objects}
-            held = [h for h in self.sim.held.values() if h]
-            self.objects.publish(t.String_(json.dumps({"poses": poses, "held": held})))
-            self._last_objects = now
+    def update(self, **values) -> None:
+        with self.changed:
+            for k, v in values.items():
+                setattr(self, k, v)
+            self.changed.notify_all()
 
-    def seen(self, name: str) -> list[float]:
-        """Where the robot sees an object: its pose, with noise when asked for."""
-        return [v + self.noise.gauss(0.0, self.pose_noise) if self.pose_noise else v
-                for v in self.sim.pose(name)]
 
-    def tell(self, command_id, code: int, reason: str = "") -> None:
-        self.feedback.publish(t.String_(json.dumps({"id": command_id, "code": code, "reason": reason})))
+def node_class():
+    """RobotNode, defined once rclpy is imported (after midca's ROS 2 environment is set)."""
+    from rclpy.action import ActionServer, CancelResponse, GoalResponse
+    from rclpy.callback_groups import ReentrantCallbackGroup
+    from rclpy.node import Node
 
-    # ---- skills: what the domain's robot_skills/2 sends, naming objects (or `table`) --------
-    # The node chooses the arm (the one on the object's side, or the one holding a piece) and,
-    # for the table, a free spot.  A piece is put down in three skills (reach_above, reach,
-    # release), so the place it is to rest at is kept between them.
+    from baxter_core_msgs.msg import JointCommand
+    from geometry_msgs.msg import Pose
+    from midca_msgs.action import Skill
+    from midca_msgs.msg import ObjectsSeen
+    from sensor_msgs.msg import JointState
 
-    def holding_arm(self) -> str | None:
-        return next((arm for arm, held in self.sim.held.items() if held), None)
+    class RobotNode(Node):
+        """The simulated Baxter's topics and skill action around a `Sim`."""
 
-    def _object(self, target: str) -> str | None:
-        """Why `target` names nothing here, or None."""
-        if target == TABLE or target in self.sim.objects:
-            return None
-        return f"unknown object {target!r}; known: {', '.join(sorted(self.sim.objects))}, {TABLE}"
+        def __init__(self, context=None, **overrides):
+            from rclpy.parameter import Parameter
+            if unknown := sorted(set(overrides) - set(PARAMETERS)):
+                raise ValueError(f"unknown parameter(s) of the robot node: {', '.join(unknown)}; "
+                                 f"known: {', '.join(PARAMETERS)}")
+            super().__init__("midca_robot", context=context,
+                             parameter_overrides=[Parameter(k, value=v) for k, v in overrides.items()])
+            for name, default in PARAMETERS.items():
+                self.declare_parameter(name, default)
+            self.p = {name: self.get_parameter(name).value for name in PARAMETERS}
+            self.noise = random.Random(f"noise {self.p['seed']}")
+            self.jobs: queue.Queue[Job] = queue.Queue()
+            self.running: dict[bytes, Job] = {}
+            self.commands: queue.Queue = queue.Queue()
+            self.stopping = threading.Event()
+            self.job: Job | None = None
+            self.sim: Sim | None = None
+            self._last_joint = self._last_objects = 0.0
+            self._paced_from: tuple[float, float] | None = None     # (wall, sim) time paced from
+            self.joints = self.create_publisher(JointState, JOINT_STATES, 10)
+            self.objects = self.create_publisher(ObjectsSeen, OBJECTS, 10)
+            for arm in ARMS:
+                self.create_subscription(JointCommand, limb_command(arm), self.commands.put, 100)
+            group = ReentrantCallbackGroup()
+            self.action = ActionServer(self, Skill, SKILL, execute_callback=self._execute,
+                                       goal_callback=lambda goal: GoalResponse.ACCEPT,
+                                       cancel_callback=self._cancel, callback_group=group,
+                                       result_timeout=RESULT_KEPT)
 
-    def reach_above(self, target: str) -> SkillResult:
-        """Empty-handed: above the object, hand open and turned to close on it.  Holding a
-        piece: with the piece above where it is to rest, on the object or on the table."""
-        arm = self.holding_arm()
-        if arm is None:
-            if target == TABLE:
-                return SkillResult(False, "the hands hold nothing to put on the table")
-            self.arm = self.sim.arm_for(target)
-            return self.sim.approach(self.arm, target)
-        self.arm, piece = arm, self.sim.held[arm]
-        if target == TABLE:
-            width = self.sim.objects[piece].width
+        # -- the executor's side: requests in, progress out ----------------------------------
+        def _cancel(self, goal_handle):
+            job = self.running.get(bytes(goal_handle.goal_id.uuid))
+            if job is not None:
+                job.update(cancel=True)
+            return CancelResponse.ACCEPT
+
+        def _execute(self, goal_handle):
+            job = Job(goal_handle.request.skill, list(goal_handle.request.args))
+            self.running[bytes(goal_handle.goal_id.uuid)] = job
+            goal_handle.publish_feedback(Skill.Feedback(stage=QUEUED))
+            self.jobs.put(job)
+            told = QUEUED
+            with job.changed:
+                while not job.done:
+                    job.changed.wait(0.1)
+                    if job.stage != told:
+                        told = job.stage
+                        goal_handle.publish_feedback(Skill.Feedback(stage=told))
+            del self.running[bytes(goal_handle.goal_id.uuid)]
+            if job.cancelled:
+                goal_handle.canceled()
+            elif job.ok:
+                goal_handle.succeed()
+            else:
+                goal_handle.abort()
+            return Skill.Result(success=job.ok, reason=job.reason)
+
+        # -- the main loop's side: the simulation ---------------------------------------------
+        def run(self, sim: Sim, max_seconds: float) -> None:
+            """Step the physics, run the queued skills and publish until the time is up or a
+            stop is asked for; the executor spins in a thread meanwhile."""
+            from rclpy.executors import MultiThreadedExecutor
+            self.sim = sim
+            skills = Skills(sim, self.p["seed"], self.p["drop_prob"], self.p["fail_skill"])
+            sim.watchers.append(lambda _sim: self._during_step())
+            executor = MultiThreadedExecutor(num_threads=3, context=self.context)
+            executor.add_node(self)
+            spinner = threading.Thread(target=executor.spin, daemon=True)
+            spinner.start()
+            self.publish(force=True)
+            deadline = time.monotonic() + max_seconds
             try:
-                spot = self.sim.free_spot(width, side=arm)
-            except ValueError:                      # this side is full: anywhere will do
-                spot = self.sim.free_spot(width)
-            self.placing = self.sim.rest_on(piece, None, spot)
-        else:
-            self.placing = self.sim.rest_on(piece, target)
-        return self.sim.carry_over(arm, self.placing)
+                moving_until = 0.0
+                while not self.stopping.is_set() and time.monotonic() < deadline:
+                    stepping = self.p["pace"] > 0 or time.monotonic() < moving_until
+                    try:
+                        job = self.jobs.get(timeout=0.0 if stepping else IDLE_WAIT)
+                    except queue.Empty:
+                        job = None
+                    if job is not None:
+                        self._run(job, skills)
+                    if self._apply_commands():
+                        moving_until = time.monotonic() + COMMAND_SECONDS
+                    if stepping:
+                        sim.step(4)
+                    else:
+                        self.publish()
+            finally:
+                for job in list(self.running.values()):          # nobody will run these now
+                    job.update(done=True, ok=False, reason="the robot node is stopping")
+                executor.shutdown(timeout_sec=2.0)
+                spinner.join(timeout=2.0)
 
-    def reach(self, target: str) -> SkillResult:
-        """Down from reach_above: around the object, or the piece just above its place."""
-        if self.arm is None or (self.sim.held[self.arm] and self.placing is None):
-            return SkillResult(False, f"reach {target}: reach_above {target} comes first")
-        if self.sim.held[self.arm] is None:
-            return self.sim.descend(self.arm, target)
-        return self.sim.lower_to(self.arm, self.placing)
-
-    def grasp(self, target: str) -> SkillResult:
-        if self.arm is None:
-            return SkillResult(False, f"grasp {target}: reach_above {target} comes first")
-        return self.sim.take(self.arm, target)
-
-    def raise_(self) -> SkillResult:
-        """Lift what is held (which may then drop: --drop-prob), or the empty hand clear."""
-        if self.arm is None:
-            return SkillResult(False, "raise: no hand has been used yet")
-        held = self.sim.held[self.arm]
-        result = self.sim.raise_(self.arm, LIFT if held else APPROACH)
-        if result and held and self.rng.random() < self.drop_prob:
-            self.sim.release(self.arm)                    # a block dropped in transit
-        return result
-
-    def release(self) -> SkillResult:
-        """Let go of the piece; it must come to rest where reach_above meant it to."""
-        if self.arm is None or self.placing is None or self.sim.held[self.arm] is None:
-            return SkillResult(False, "release: no piece is being put down")
-        place, self.placing = self.placing, None
-        return self.sim.let_go(self.arm, place)
-
-    def home(self) -> SkillResult:
-        """Back to the ready pose: a hand left over a stack is in the other hand's way."""
-        if self.arm is None:
-            return SkillResult(True, "")
-        return self.sim.home(self.arm)
-
-    def point(self, target: str) -> SkillResult:
-        if target == TABLE:
-            return SkillResult(False, "point: name an object")
-        self.arm = self.sim.arm_for(target)
-        return self.sim.point(self.arm, self.sim.pose(target))
-
-    def run_skill(self, command: dict) -> SkillResult:
-        name, args = command.get("skill"), command.get("args", [])
-        if name == self.fail_skill:
-            return SkillResult(False, f"{name} failed (fault injected)")
-        if name not in SKILLS:
-            return SkillResult(False, f"unknown skill {name!r}; known: {', '.join(SKILLS)}")
-        if not isinstance(args, list) or len(args) != SKILLS[name] or \
-                not all(isinstance(a, str) for a in args):
-            return SkillResult(False, f"{name} takes {SKILLS[name]} object name(s), not {args!r}")
-        if args and (why := self._object(args[0])):
-            return SkillResult(False, why)
-        try:
-            return getattr(self, {"raise": "raise_"}.get(name, name))(*args)
-        except ValueError as e:               # e.g. no free place left on the table
-            return SkillResult(False, str(e))
-
-    def handle_commands(self) -> None:
-        """Every command that arrived is acknowledged as not started, then run in order."""
-        queue = []
-        for msg in self.skills.take():
+        def _run(self, job: Job, skills: Skills) -> None:
+            if job.cancel:
+                job.update(done=True, cancelled=True, reason="cancelled before it started")
+                return
+            self.job = job
+            job.update(stage=f"{job.skill} {' '.join(job.args)}".strip())
             try:
-                command = json.loads(msg.data)
-                command_id = command["id"]
-            except (ValueError, KeyError, TypeError):
-                print(f"robot: ignored a malformed command: {msg.data[:80]!r}", flush=True)
-                continue
-            self.tell(command_id, NOT_STARTED)
-            queue.append((command_id, command))
-        for command_id, command in queue:
-            self.tell(command_id, IN_PROGRESS)
-            result = self.run_skill(command)
-            self.publish(force=True)                 # the view after the skill, before its answer
-            self.tell(command_id, COMPLETE if result.ok else FAILED, result.reason)
-        for arm, sub in self.limbs.items():
-            for cmd in sub.take():
-                self.apply_joint_command(cmd)
+                result = skills.run(job.skill, job.args)
+            except Interrupted:
+                self.sim.hold()
+                result = None
+            finally:
+                self.job = None
+            self.publish(force=True)                   # the view after the skill, before its end
+            if result is None:
+                job.update(done=True, cancelled=True, reason="cancelled: the arms stopped where they were")
+            else:
+                job.update(done=True, ok=result.ok, reason=result.reason)
 
-    def apply_joint_command(self, cmd) -> None:
-        if cmd.mode != t.JointCommand_.POSITION_MODE or len(cmd.names) != len(cmd.command):
-            print("robot: ignored a joint command (only position mode, one value a joint)", flush=True)
-            return
-        unknown = [name for name, q in zip(cmd.names, cmd.command) if not self.sim.command_joint(name, q)]
-        if unknown:
-            print(f"robot: ignored unknown joints in a joint command: {', '.join(unknown[:5])}", flush=True)
+        def _during_step(self) -> None:
+            """After each physics step: keep the pace, publish what is due, and stop a skill
+            that was cancelled."""
+            if self.p["pace"] > 0:
+                self._keep_pace()
+            self.publish()
+            if self.job is not None and self.job.cancel:
+                raise Interrupted()
 
-    def spin(self, max_seconds: float) -> None:
-        deadline = time.monotonic() + max_seconds
-        while time.monotonic() < deadline:
-            self.handle_commands()
-            self.sim.step(4)
-            time.sleep(0.002)
+        def _keep_pace(self) -> None:
+            """Sleep until the wall clock has caught up with the simulation at the asked
+            pace; a simulation that fell behind by more than 0.1 s starts afresh from now."""
+            now, sim_time = time.monotonic(), self.sim.sim_time
+            if self._paced_from is None:
+                self._paced_from = (now, sim_time)
+            due = self._paced_from[0] + (sim_time - self._paced_from[1]) / self.p["pace"]
+            if due > now:
+                time.sleep(due - now)
+            elif now - due > 0.1:
+                self._paced_from = (now, sim_time)
 
+        def _apply_commands(self) -> bool:
+            """Pass Baxter's joint commands that came in to the arms; whether one moved."""
+            moved = False
+            while True:
+                try:
+                    cmd = self.commands.get_nowait()
+                except queue.Empty:
+                    return moved
+                if cmd.mode != JointCommand.POSITION_MODE or len(cmd.names) != len(cmd.command):
+                    self.get_logger().warning("ignored a joint command: position mode only, one value a joint")
+                    continue
+                unknown = [n for n, q in zip(cmd.names, cmd.command) if not self.sim.command_joint(n, q)]
+                moved = moved or len(unknown) < len(cmd.names)
+                if unknown:
+                    self.get_logger().warning(f"ignored unknown joints: {', '.join(unknown[:5])}")
 
-TABLE = "table"
-SKILLS = {"reach_above": 1, "reach": 1, "grasp": 1, "raise": 0, "release": 0, "home": 0,
-          "point": 1}                  # name -> how many object names it takes
+        def publish(self, force: bool = False) -> None:
+            now = time.monotonic()              # called after every physics step: be quick
+            joints_due = force or now - self._last_joint >= 1.0 / self.p["joint_rate"]
+            objects_due = force or now - self._last_objects >= 1.0 / self.p["objects_rate"]
+            if not (joints_due or objects_due):
+                return
+            stamp = self.get_clock().now().to_msg()
+            if joints_due:
+                names, pos, vel, eff = self.sim.joint_states()
+                msg = JointState(name=names, position=pos, velocity=vel, effort=eff)
+                msg.header.stamp, msg.header.frame_id = stamp, "base"
+                self.joints.publish(msg)
+                self._last_joint = now
+            if objects_due:
+                seen = ObjectsSeen(names=list(self.sim.objects),
+                                   shapes=[o.kind for o in self.sim.objects.values()],
+                                   left_hand=self.sim.held["left"] or "",
+                                   right_hand=self.sim.held["right"] or "")
+                seen.header.stamp, seen.header.frame_id = stamp, "base"
+                for name in seen.names:
+                    pose = Pose()
+                    pose.position.x, pose.position.y, pose.position.z = self.seen(name)
+                    seen.poses.append(pose)
+                self.objects.publish(seen)
+                self._last_objects = now
+
+        def seen(self, name: str) -> list[float]:
+            """Where the robot sees an object: its pose, with noise when asked for."""
+            noise = self.p["pose_noise"]
+            return [v + self.noise.gauss(0.0, noise) if noise else v for v in self.sim.pose(name)]
+
+    return RobotNode
 
 
 def domain_pieces(domain, state) -> list[Piece]:
@@ -257,14 +322,25 @@ def lay_out(sim: Sim, pieces: list[Piece]) -> None:
             raise ValueError(f"piece {piece.name}: unknown shape {piece.shape!r}; known: block, roof")
 
 
-def main(pieces: list[Piece], seed: int = 0, max_seconds: float = 600.0, drop_prob: float = 0.0,
-         fail_skill: str | None = None, model: str = "simple", gui: bool = False,
-         pose_noise: float = 0.0) -> int:
-    """Run the node over the pieces (in an order where each comes after what it stands on)."""
-    with Sim(gui=gui, seed=seed, model=model) as sim, t.Bus() as bus:
-        lay_out(sim, pieces)
-        node = RobotNode(sim, bus, drop_prob, fail_skill, seed, pose_noise)
-        node.publish(force=True)
-        print(f"robot: ready ({model} model, {len(pieces)} pieces)", flush=True)
-        node.spin(max_seconds)
+def main(pieces: list[Piece], max_seconds: float = 600.0, gui: bool = False, **parameters) -> int:
+    """Run the node over the pieces until its time is up or SIGINT or SIGTERM stops it."""
+    # The physics holds the GIL in long runs; the executor's threads, which answer the
+    # agent, would otherwise wait up to Python's 5 ms switch interval for each turn.
+    sys.setswitchinterval(SWITCH_INTERVAL)
+    with ros.started() as context:
+        node = node_class()(context=context, **parameters)
+        stop = lambda signum, frame: node.stopping.set()          # noqa: E731
+        previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            with Sim(gui=gui, seed=node.p["seed"], model=node.p["model"]) as sim:
+                lay_out(sim, pieces)
+                print(f"robot: ready ({node.p['model']} model, {len(pieces)} pieces)", flush=True)
+                node.run(sim, max_seconds)
+        finally:
+            for s, handler in previous.items():
+                signal.signal(s, handler)
+            node.destroy_node()
     return 0
+
+
+__all__ = ["PARAMETERS", "Piece", "SkillResult", "domain_pieces", "lay_out", "main", "node_class"]

@@ -407,6 +407,14 @@ class Sim:
                                 maxVelocity=velocity, physicsClientId=self.client)
         return True
 
+    def hold(self) -> None:
+        """Keep both arms where they are now (a skill stopped halfway leaves them there)."""
+        names, q, _, _ = self.joint_states()
+        arm_joints = {n for arm in baxter.ARMS for n in baxter.arm_joints(arm)}
+        for name, v in zip(names, q):
+            if name in arm_joints:
+                self.command_joint(name, v)
+
     def _command_fingers(self, arm: str, opening: float, force: float) -> None:
         for i, q in zip(self._finger_links(arm), self._opening(opening)):
             p.setJointMotorControl2(self.robot, i, p.POSITION_CONTROL, targetPosition=q,

@@ -1,45 +1,44 @@
-"""The world on a robot: the agent's world interface (as midca.cycle.world.SimWorld) over ROS 2.
+"""The world on a robot: the agent's `World` over ROS 2 (rclpy), talking to the robot node.
 
-Messages arrive on subscriptions; `receive` hands them to Perceive (memory's inbox),
-and `observe` turns the latest object poses into state atoms with the domain's
-perceived/3.  `operationalise` gives an action's robot skills by the domain's
-robot_skills/2 (Plan records them); `act` sends them one by one and waits for each
-one's feedback.  A failed or timed-out skill fails the action, which the agent sees as
-a discrepancy: it perceives again and re-plans.  Actions with no robot skills
-(searching, apprehending) are applied with the domain's operators, as the built-in
-world does.
+`RobotLink` is the agent's ROS 2 side: one rclpy node with a subscription to the objects
+the robot sees and an action client for its skills, spun by the agent's own thread only
+when it waits (nothing runs behind the agent's back).  `RobotWorld` is the `World`:
 
-Incoming messages.  Every message is checked (`parse_view`, `parse_feedback`) before
-anything uses it: a view's names go into a Prolog query text, so they must be plain
-atoms, and its coordinates finite numbers.  A malformed message is logged with one
-line on stderr and ignored: it neither changes the view nor ends a skill's wait.  It
-does count as heard, though: it shows that the node is there and the link works, and
-what is wrong with it is on stderr, so calling the connection lost would mislead.
+* `receive` hands Perceive what arrived since (views, and the skills' feedback and
+  results), by topic, for memory's inbox; `observe` makes the newest view state atoms with
+  the domain's perceived/3, over what the robot cannot see (perceivable/1);
+* `operationalise` gives an action's skills by the domain's robot_skills/2 (Plan records
+  them); `act` sends them one by one as goals of the skill action, waits for each result
+  and answers what the operators predict (γ), so that what went otherwise (a piece dropped
+  on the way) is the discrepancy the next Interpret notes.  A failed or timed-out skill
+  fails the action and the agent plans again.
+* An action may take longer than the agent waits for it a cycle (`act_wait`): `act` then
+  answers that it is under way and the next cycle resumes it, unless the agent has changed
+  or dropped the goal it serves, in which case Act `cancel`s it: the robot stops its arms
+  where they are and the skill's result says cancelled.
 
-Whoever takes messages from DDS (`observe`, a skill's wait, `receive`), the valid ones
-go into one buffer per topic, which `receive` hands out and empties; so a view drained
-by `observe` inside `act` is still handed out by the next `receive`, and nothing is
-handed out twice.  `observe` always uses the newest valid view taken so far, which may
-be newer than the last one `receive` handed out (it is then in the next `receive`).
-A buffer keeps the newest INBOX_KEEP messages of its topic: a minute-long skill at
-10 Hz would otherwise pile up 600 views for one Perceive.
+Every view is checked before use (names the domain can take, finite coordinates, one
+pose a name); a malformed one is logged in one line on stderr and ignored, though it still
+shows that the robot is there.  With nothing from the robot for LOST_AFTER seconds, the
+connection is lost (RobotLost).
 """
-import json
+from __future__ import annotations
+
 import math
 import re
 import sys
 import time
 from collections import deque
+from dataclasses import dataclass, field
 
 from midca.logic.domain import Domain, Transition
 from midca.logic.vocabulary import Vocabulary
-from midca.robot import transport as t
+from midca.robot.protocol import OBJECTS, SKILL
 
 SKILL_TIMEOUT = 60.0        # seconds a skill may take
 LOST_AFTER = 5.0            # seconds without a message from the robot: the robot is gone
 INBOX_KEEP = 100            # messages kept per topic between two receive() calls
-
-OBJECTS, FEEDBACK, SKILL = "/robot/objects", "/robot/feedback", "/robot/skill"
+FEEDBACK, RESULTS = SKILL + "/feedback", SKILL + "/result"
 NAME = re.compile(r"[a-z][A-Za-z0-9_]*")    # a plain Prolog atom, as the domain names objects
 
 
@@ -47,123 +46,135 @@ class RobotLost(RuntimeError):
     """No message from the robot node for LOST_AFTER seconds."""
 
 
-# --- checking what arrives ----------------------------------------------------------
-
-def _json_object(text):
-    try:
-        value = json.loads(text)
-    except (TypeError, ValueError, RecursionError):
-        return None
-    return value if isinstance(value, dict) else None
+def parse_view(msg) -> dict | None:
+    """{"poses": {name: [x, y, z]}, "held": [name]} from an ObjectsSeen message, or None when
+    it is malformed (read_view says why)."""
+    return read_view(msg)[0]
 
 
-def _is_name(x) -> bool:
-    return isinstance(x, str) and NAME.fullmatch(x) is not None
+def read_view(msg) -> tuple[dict | None, str]:
+    """(the view, "") of an ObjectsSeen message, or (None, why it is malformed): a name that
+    is no plain atom, a coordinate that is not finite, not one pose for each name, or a
+    hand holding what is not seen."""
+    names = list(msg.names)
+    if len(msg.poses) != len(names):
+        return None, f"{len(names)} names and {len(msg.poses)} poses"
+    if len(set(names)) != len(names):
+        return None, f"a name twice in {names[:10]}"
+    poses = {}
+    for name, pose in zip(names, msg.poses):
+        xyz = [pose.position.x, pose.position.y, pose.position.z]
+        if not NAME.fullmatch(name):
+            return None, f"{name[:40]!r} is no plain name"
+        if not all(math.isfinite(c) for c in xyz):
+            return None, f"the pose of {name} is not finite: {xyz}"
+        poses[name] = xyz
+    held = [h for h in (msg.left_hand, msg.right_hand) if h]
+    if not all(h in poses for h in held):
+        return None, f"a hand holds what is not seen: {[h[:40] for h in held if h not in poses]}"
+    return {"poses": poses, "held": held}, ""
 
 
-def _is_int(x) -> bool:
-    return isinstance(x, int) and not isinstance(x, bool)        # JSON true is no number
+def _ignored(topic: str, what: str) -> None:
+    print(f"midca: ignored a malformed message on {topic}: {what[:80]}", file=sys.stderr)
 
 
-def _is_finite(x) -> bool:
-    try:
-        return (_is_int(x) or isinstance(x, float)) and math.isfinite(x)
-    except OverflowError:                                        # an int beyond any float
-        return False
+class RobotLink:
+    """The agent's ROS 2 node: the robot's objects in, its skill action out."""
+
+    def __init__(self, context):
+        import rclpy
+        from rclpy.action import ActionClient
+        from rclpy.executors import SingleThreadedExecutor
+        from midca_msgs.action import Skill
+        from midca_msgs.msg import ObjectsSeen
+        self.node = rclpy.create_node("midca_agent", context=context)
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(self.node)
+        self.arrived: deque = deque(maxlen=INBOX_KEEP)       # ObjectsSeen, oldest first
+        self.last_heard = time.monotonic()
+        self.node.create_subscription(ObjectsSeen, OBJECTS, self._seen, 10)
+        self.Skill = Skill
+        self.client = ActionClient(self.node, Skill, SKILL)
+
+    def _seen(self, msg) -> None:
+        self.arrived.append(msg)
+        self.last_heard = time.monotonic()
+
+    def spin(self, timeout: float = 0.0) -> None:
+        """Run the callbacks due now, waiting at most `timeout` seconds for a first one."""
+        self.executor.spin_once(timeout_sec=timeout)
+        for _ in range(INBOX_KEEP):
+            before = len(self.arrived)
+            self.executor.spin_once(timeout_sec=0.0)
+            if len(self.arrived) == before:
+                return
+
+    def close(self) -> None:
+        self.client.destroy()
+        self.executor.remove_node(self.node)
+        self.node.destroy_node()
 
 
-def _is_xyz(p) -> bool:
-    return isinstance(p, list) and len(p) == 3 and all(map(_is_finite, p))
+@dataclass
+class Flight:
+    """An action under way on the robot: its skills, which one is being done, its goal."""
+    action: str
+    skills: list
+    before: frozenset                 # the state the action started from, for γ
+    index: int = 0
+    goal: object = None               # the goal handle of the skill in progress
+    result: object = None             # the future of its result
+    sent: float = 0.0
+    stages: list = field(default_factory=list)
 
-
-def parse_view(text) -> dict | None:
-    """{"poses": {name: [x, y, z]}, "held": [name]} from a /robot/objects message, or None."""
-    view = _json_object(text)
-    if view is None:
-        return None
-    poses, held = view.get("poses"), view.get("held")
-    if not (isinstance(poses, dict) and isinstance(held, list)):
-        return None
-    if not (all(_is_name(n) and _is_xyz(p) for n, p in poses.items()) and all(map(_is_name, held))):
-        return None
-    return {"poses": {n: [float(c) for c in p] for n, p in poses.items()}, "held": list(held)}
-
-
-def parse_feedback(text) -> dict | None:
-    """{"id", "code", "reason"} from a /robot/feedback message (code 0..3), or None."""
-    f = _json_object(text)
-    if f is None or not _is_int(f.get("id")) or not _is_int(f.get("code")):
-        return None
-    reason = f.get("reason", "")
-    if not (0 <= f["code"] <= 3 and isinstance(reason, str)):
-        return None
-    return {"id": f["id"], "code": f["code"], "reason": reason}
-
-
-def _ignored(topic: str, text) -> None:
-    print(f"midca: ignored a malformed message on {topic}: {str(text)[:80]!r}", file=sys.stderr)
-
-
-# --- the world ------------------------------------------------------------------------
 
 class RobotWorld:
-    """The agent's world on a robot node (a `midca.cycle.world.World`): views in, skills out."""
-    def __init__(self, domain: Domain, beliefs, bus):
-        self.domain = domain
+    """The agent's world on a robot node (a `midca.cycle.world.World`): views in, skills out.
+
+    `act_wait` is how long Act waits for an action a cycle (None: until it is done)."""
+
+    def __init__(self, domain: Domain, beliefs, link: RobotLink, act_wait: float | None = None):
+        self.domain, self.link, self.act_wait = domain, link, act_wait
         self.vocabulary = Vocabulary(domain)
-        self.bus = bus
         self.rest = self.vocabulary.unseen(beliefs)      # what the robot's view cannot tell
-        self.objects = bus.subscription(OBJECTS, t.String_)
-        self.feedback = bus.subscription(FEEDBACK, t.String_)
-        self.commands = bus.publisher(SKILL, t.String_)
-        self.inbox = {OBJECTS: deque(maxlen=INBOX_KEEP), FEEDBACK: deque(maxlen=INBOX_KEEP)}
+        self.inbox = {topic: deque(maxlen=INBOX_KEEP) for topic in (OBJECTS, FEEDBACK, RESULTS)}
         self.events: list = []
-        self.last_view, self.last_heard = None, time.monotonic()
-        self.next_id = 0
+        self.last_view = None
+        self.flight: Flight | None = None
         self.state = frozenset(beliefs)
 
-    def wait_ready(self, timeout: float = 30.0, alive=None) -> None:
-        """Wait for a first valid view and a listener of commands (the node may be starting).
+    # -- hearing from the robot ------------------------------------------------------------
+    def _drain(self, timeout: float = 0.0) -> None:
+        """Take what arrived into the inbox; RobotLost when the robot has been silent too long."""
+        self.link.spin(timeout)
+        while self.link.arrived:
+            msg = self.link.arrived.popleft()
+            view, why = read_view(msg)
+            if view is None:
+                _ignored(OBJECTS, why)
+            else:
+                self.last_view = view
+                self.inbox[OBJECTS].append(view)
+        if time.monotonic() - self.link.last_heard > LOST_AFTER:
+            raise RobotLost(f"no message from the robot for {LOST_AFTER:g} s: the connection is lost")
 
-        `alive()`, when given, says whether the node's process still runs: one that has
-        exited will never answer, so there is no point waiting out the timeout.
-        """
+    def wait_ready(self, timeout: float = 30.0, alive=None) -> None:
+        """Wait for a first valid view and the skill action's server (the node may be
+        starting); `alive()`, when given, says whether the node's process still runs."""
         deadline = time.monotonic() + timeout
-        while self.last_view is None and time.monotonic() < deadline:
+        self.link.last_heard = time.monotonic()
+        while time.monotonic() < deadline and not (self.last_view and self.link.client.server_is_ready()):
             if alive is not None and not alive():
                 raise RobotLost("the robot node stopped before it was ready")
-            self.objects.wait(0.5)
-            self._take_views()
-        if self.last_view is None or not self.commands.wait_for_subscribers(1, timeout=10):
+            self.link.last_heard = time.monotonic()      # silence is expected while it starts
+            self._drain(0.1)
+        if self.last_view is None or not self.link.client.server_is_ready():
             raise RobotLost(f"no robot node answered within {timeout:g} s")
         self.state = self.observe()
 
-    def _take(self, subscription, parse) -> list[dict]:
-        """The valid messages that arrived on a subscription; they go into its inbox too."""
-        valid = []
-        for msg in subscription.take():
-            self.last_heard = time.monotonic()          # malformed or not, the node is there
-            parsed = parse(msg.data)
-            if parsed is None:
-                _ignored(subscription.topic, msg.data)
-            else:
-                valid.append(parsed)
-        self.inbox[subscription.topic].extend(valid)
-        return valid
-
-    def _take_views(self) -> None:
-        views = self._take(self.objects, parse_view)
-        if views:
-            self.last_view = views[-1]
-
-    def _drain(self) -> None:
-        self._take_views()
-        if time.monotonic() - self.last_heard > LOST_AFTER:
-            raise RobotLost(f"no message from the robot for {LOST_AFTER:g} s: the connection is lost")
-
     def receive(self) -> dict[str, list]:
-        """The valid messages taken since the last call, by topic (only topics that had some)."""
-        self._take(self.feedback, parse_feedback)
+        """The messages taken since the last call, by topic (only topics that had some)."""
         self._drain()
         out = {topic: list(messages) for topic, messages in self.inbox.items() if messages}
         for messages in self.inbox.values():
@@ -173,51 +184,104 @@ class RobotWorld:
     def observe(self) -> frozenset:
         """The state from the newest valid view; until there is one, the beliefs it started with."""
         self._drain()
-        if self.last_view is None:
-            return self.state
-        self.state = self.rest | self.vocabulary.perceived(self.rest, self.last_view["poses"],
-                                                          self.last_view["held"])
+        if self.last_view is not None:
+            self.state = self.rest | self.vocabulary.perceived(self.rest, self.last_view["poses"],
+                                                              self.last_view["held"])
         return self.state
 
+    # -- acting ------------------------------------------------------------------------------
     def operationalise(self, action: str) -> list:
         """The robot skills the domain's robot_skills/2 gives for an action ([] if none)."""
         return self.vocabulary.skills(self.state, action)
 
     def act(self, action: str, skills=None) -> Transition:
-        """Carry an action out with its skills (operationalised now when not given)."""
-        skills = self.operationalise(action) if skills is None else skills
-        if not skills:                              # no robot needed: the operators' γ
-            result = self.domain.apply(self.state, [action])
-            if result.ok:
-                self.rest = self.vocabulary.unseen(result.state)
-                self.state = result.state
-            return result
-        before = self.state
-        for name, args in skills:
-            ok, reason = self.run(name, args)
-            if not ok:
-                return Transition(False, self.observe(), 1, action, f"the robot's {name} failed: {reason}")
+        """Carry an action out with its skills, or go on with it if it is under way."""
+        if self.flight is not None and self.flight.action != action:
+            self.cancel()
+        if self.flight is None:
+            skills = self.operationalise(action) if skills is None else skills
+            if not skills:                              # no robot needed: the operators' γ
+                result = self.domain.apply(self.state, [action])
+                if result.ok:
+                    self.rest = self.vocabulary.unseen(result.state)
+                    self.state = result.state
+                return result
+            self.flight = Flight(action, [list(s) for s in skills], self.state)
+        f = self.flight
+        until = None if self.act_wait is None else time.monotonic() + self.act_wait
+        while f.index < len(f.skills):
+            outcome = self._advance(f, until)
+            if outcome == "waiting":
+                return Transition(True, self.state, pending=True)
+            if outcome != "done":                        # a reason: the skill failed
+                self.flight = None
+                name = f.skills[f.index][0]
+                return Transition(False, self.observe(), 1, action, f"the robot's {name} failed: {outcome}")
+            f.index += 1
+        self.flight = None
         self.observe()
-        # What the action should have done, by the operators (γ), as the built-in world
-        # answers: what it did is perceived, and a difference (a block dropped on the way)
-        # is the discrepancy the next Perceive notes.
-        predicted = self.domain.apply(before, [action])
+        predicted = self.domain.apply(f.before, [action])
         return predicted if predicted.ok else Transition(True, self.state)
 
-    def run(self, skill: str, args: list) -> tuple[bool, str]:
-        """Send one skill command and wait for its end (complete or failed); (ok, reason)."""
-        self.next_id += 1
-        command_id = self.next_id
-        self.commands.publish(t.String_(json.dumps({"id": command_id, "skill": skill, "args": args})))
-        deadline = time.monotonic() + SKILL_TIMEOUT
-        while time.monotonic() < deadline:
-            if self.feedback.wait(0.5):
-                for f in self._take(self.feedback, parse_feedback):
-                    if f["id"] == command_id and f["code"] in (2, 3):
-                        return f["code"] == 2, f["reason"]
-            self._drain()                            # raises RobotLost when the robot is gone
-        return False, f"no answer within {SKILL_TIMEOUT:g} s"
+    def _advance(self, f: Flight, until: float | None) -> str:
+        """Send the flight's current skill if it is not sent yet and wait for its result:
+        'done', 'waiting' (the cycle's wait is up), or why it failed."""
+        if f.goal is None:
+            name, args = f.skills[f.index]
+            sending = self.link.client.send_goal_async(
+                self.link.Skill.Goal(skill=name, args=list(args)),
+                feedback_callback=lambda m, f=f: self._feedback(f, m.feedback.stage))
+            if not self._wait(lambda: sending.done(), time.monotonic() + 10.0):
+                return "the robot did not take the skill within 10 s"
+            f.goal, f.sent = sending.result(), time.monotonic()
+            if not f.goal.accepted:
+                return "the robot refused the skill"
+            f.result = f.goal.get_result_async()
+        deadline = f.sent + SKILL_TIMEOUT
+        if not self._wait(lambda: f.result.done(), deadline if until is None else min(until, deadline)):
+            if time.monotonic() >= deadline:
+                self._cancel_goal(f)
+                return f"no answer within {SKILL_TIMEOUT:g} s"
+            return "waiting"
+        result = f.result.result().result
+        self.inbox[RESULTS].append({"skill": f.skills[f.index][0], "success": result.success,
+                                    "reason": result.reason})
+        f.goal = None
+        return "done" if result.success else result.reason
 
+    def _feedback(self, f: Flight, stage: str) -> None:
+        f.stages.append(stage)
+        self.inbox[FEEDBACK].append({"skill": f.skills[f.index][0], "stage": stage})
+
+    def _wait(self, done, until: float) -> bool:
+        while not done():
+            left = until - time.monotonic()
+            if left <= 0:
+                return done()
+            self._drain(min(0.05, left))
+        return True
+
+    def cancel(self) -> None:
+        """Stop the action under way, if any: its skill is cancelled and the arms stay put."""
+        f, self.flight = self.flight, None
+        if f is not None and f.goal is not None:
+            self._cancel_goal(f)
+
+    def _cancel_goal(self, f: Flight) -> None:
+        cancelling = f.goal.cancel_goal_async()
+        until = time.monotonic() + 10.0
+        self._wait(lambda: cancelling.done() and (f.result is None or f.result.done()), until)
+        if f.result is not None and f.result.done():
+            result = f.result.result().result
+            self.inbox[RESULTS].append({"skill": f.skills[f.index][0], "success": result.success,
+                                        "reason": result.reason})
+        f.goal = None
+
+    def in_flight(self) -> str | None:
+        """The action under way from an earlier cycle, if any."""
+        return self.flight.action if self.flight else None
+
+    # -- the rest of the World ------------------------------------------------------------------
     def happen(self, cycle: int) -> list:
         return []
 

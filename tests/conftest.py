@@ -1,6 +1,9 @@
-"""Shared fixtures: the shipped domains, random problems, and copies of domains to break."""
+"""Shared fixtures: the shipped domains, random problems, copies of domains to break, and
+the tests' own ROS 2 network."""
 from __future__ import annotations
 
+import importlib.util
+import os
 import re
 import shutil
 import subprocess
@@ -14,6 +17,17 @@ from midca.logic.domain import Domain, domains_root
 
 ROOT = Path(__file__).resolve().parent.parent
 MIDCA = Path(sys.executable).with_name("midca")      # the console script of this venv
+
+# The tests' ROS 2 traffic: a domain of this run's own (not midca's default 42, where a
+# user's robot may be), on loopback, whatever the caller's environment says.  Set before
+# anything starts rclpy, so every robot node and agent the tests start inherits it.
+os.environ["ROS_DOMAIN_ID"] = str(1 + os.getpid() % 40)          # 1..40
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+_ROS_PARTS = ("rclpy", "sensor_msgs", "baxter_core_msgs", "midca_msgs")
+ROS_MISSING = ", ".join(m for m in _ROS_PARTS if importlib.util.find_spec(m) is None)
+needs_ros = pytest.mark.skipif(
+    bool(ROS_MISSING), reason=f"ROS 2 is not set up here ({ROS_MISSING} missing): scripts/setup.sh "
+                              "installs rclpy and builds midca's interfaces")
 
 
 @pytest.fixture(scope="session")

@@ -20,9 +20,11 @@ def test_the_argv_of_the_child_parses_back_to_the_same_options():
     assert NodeOptions.from_args(build_parser().parse_args(NodeOptions().to_argv())) == NodeOptions()
 
 
-def test_the_options_are_the_parameters_of_the_node():
-    parameters = set(inspect.signature(node.main).parameters) - {"pieces"}
-    assert set(NodeOptions().node_arguments()) == parameters
+def test_the_options_are_the_arguments_of_main_or_the_nodes_ros2_parameters():
+    main = set(inspect.signature(node.main).parameters) - {"pieces", "parameters"}
+    given = set(NodeOptions().node_arguments())
+    assert main <= given and given - main <= set(node.PARAMETERS)
+    assert NodeOptions(fail_skill=None).node_arguments()["fail_skill"] == ""   # a string parameter
 
 
 def test_options_the_robot_cannot_take_are_refused_before_it_starts():

@@ -1,51 +1,43 @@
-"""midca run on the simulated robot: two processes over Cyclone DDS on loopback."""
+"""midca run on the simulated robot: the agent and the robot node in two processes, over
+ROS 2 (rclpy) on the tests' own loopback network (conftest.py)."""
 import json
 import os
 import subprocess
+import sys
 import time
+from pathlib import Path
 
-from conftest import MIDCA
+import pytest
 
-ENV = {**os.environ, "ROS_DOMAIN_ID": str(100 + os.getpid() % 50)}     # this run's own domain
+from conftest import MIDCA, needs_ros
+
+pytestmark = needs_ros
 
 
-def run(*args, tmp_path, timeout=240):
+def run(*args, tmp_path, timeout=300):
     return subprocess.run([str(MIDCA), "run", "--robot", "sim", "--strategy", "exogenous",
                            "--set", "fire_probability=0", *args], capture_output=True, text=True,
-                          cwd=tmp_path, env=ENV, timeout=timeout)
+                          cwd=tmp_path, timeout=timeout)
 
 
-def attempts(check, tries: int = 2):
-    """The robot runs in real time, so physics may go another way from run to run: a
-    behaviour must show in one of `tries` runs; the last run's failure is reported."""
-    for i in range(tries):
-        try:
-            return check()
-        except AssertionError:
-            if i == tries - 1:
-                raise
-
-
-def test_the_simulated_baxter_builds_towers(tmp_path):
-    attempts(lambda: builds_towers(tmp_path))
-
-
-def builds_towers(tmp_path):
-    r = run("--cycles", "20", "--trace", "t.jsonl", "--force", "--json", tmp_path=tmp_path)
+def test_the_tower_scenario_on_the_robot_scores_as_in_the_built_in_world(tmp_path):
+    # 75 cycles of the paper's tower building, every action carried out by the simulated
+    # Baxter's skills and every state perceived from its view: the built-in world's score.
+    r = run("--trace", "t.jsonl", "--json", tmp_path=tmp_path)
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
-    achieved = [g["goal"] for g in out["goals"] if g["op"] == "achieve"]
-    assert ["on(c,b)"] in achieved                       # built by the robot, seen by perception
+    built_in = json.loads(subprocess.run([str(MIDCA), "run", "--strategy", "exogenous", "--set",
+                                          "fire_probability=0", "--json"], capture_output=True,
+                                         text=True, timeout=120).stdout)
+    assert (out["score"], out["towers"]) == (built_in["score"], built_in["towers"]) == (35, 10)
     records = [json.loads(line) for line in (tmp_path / "t.jsonl").read_text().splitlines()]
     acts = [rec for rec in records if rec["phase"] == "act" and rec["outputs"]["action"]]
     assert acts[0]["outputs"]["action"] == "unstack(d,b)"
-    # A skill the physics defeats (a pyramid that slides off) fails the action; the agent
-    # perceives again and plans again, and the run goes on.
-    for a in acts:
-        if "failed" in a["outputs"] and a["cycle"] < 20:    # the run's last act has no next cycle
-            later = [rec for rec in records if rec["index"] > a["index"] and rec["phase"] == "plan"]
-            assert later and ("plan" in later[0]["outputs"] or "kept" in later[0]["outputs"])
-    assert out["cycles"] == 20
+    assert not any("failed" in a["outputs"] for a in acts)
+    perceived = [rec["outputs"].get("messages", {}) for rec in records if rec["phase"] == "perceive"]
+    assert len(perceived) == 75 and "/robot/objects" in perceived[0]          # seen from the start
+    # Each of the 60 actions' skills went as a goal of the skill action, and came back.
+    assert sum(m.get("/robot/skill/result", 0) for m in perceived) >= 4 * out["actions"] - 5
 
 
 def test_a_skill_that_always_fails_makes_the_agent_plan_again_not_crash(tmp_path):
@@ -60,29 +52,78 @@ def test_a_skill_that_always_fails_makes_the_agent_plan_again_not_crash(tmp_path
     assert len(replans) >= 2                                     # it planned again after a failure
 
 
-def test_a_robot_node_that_dies_is_reported_within_5_seconds(tmp_path):
-    # More cycles than the node's 8 s can serve, however fast the cycles go.
-    node = subprocess.Popen([str(MIDCA), "robot", "sim", "--max-seconds", "8"], cwd=tmp_path, env=ENV,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+@pytest.mark.parametrize("how", ["kill", "time_up"])
+def test_a_robot_node_that_goes_away_ends_the_run_cleanly_within_seconds(tmp_path, how):
+    # Killed (SIGKILL: no goodbye) or at the end of its time (a clean shutdown).
+    from midca.robot import ros
+    node = subprocess.Popen([str(MIDCA), "robot", "sim", "--max-seconds", "8" if how == "time_up" else "120"],
+                            cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    agent = subprocess.Popen([str(MIDCA), "run", "--robot", "ros", "--strategy", "exogenous",
+                              "--set", "fire_probability=0", "--cycles", "100000", "--trace", "t.jsonl"],
+                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        started = time.monotonic()
-        r = subprocess.run([str(MIDCA), "run", "--robot", "ros", "--strategy", "exogenous",
-                            "--set", "fire_probability=0", "--cycles", "100000", "--trace", "t.jsonl"],
-                           capture_output=True, text=True, cwd=tmp_path, env=ENV, timeout=120)
+        trace = tmp_path / "t.jsonl"
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and agent.poll() is None and \
+                (not trace.exists() or trace.read_text().count("\n") < 30):
+            time.sleep(0.1)                                 # the agent is at work
+        assert agent.poll() is None, agent.communicate()
+        if how == "kill":
+            node.kill()
+        node.wait(timeout=30)
+        gone = time.monotonic()
+        out, err = agent.communicate(timeout=60)
+        quit_after = time.monotonic() - gone
     finally:
-        node.kill()
-        node.wait(timeout=10)
-    assert r.returncode == 1
-    assert "the connection is lost" in r.stderr and "trace saved in t.jsonl" in r.stderr
-    assert time.monotonic() - started < 8 + 5 + 15                # the node's life, 5 s, start-up
-    assert (tmp_path / "t.jsonl").read_text().count("\n") > 10
+        for p in (node, agent):
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+        ros.clean_shared_memory()                          # what the killed node left in /dev/shm
+    assert agent.returncode == 1, err
+    assert "the connection is lost" in err and "trace saved in t.jsonl" in err
+    assert "Traceback" not in err
+    assert quit_after < 5 + 10                             # LOST_AFTER, and room for a busy machine
+    assert trace.read_text().count("\n") > 30
+
+
+def children_running(words: str) -> list[int]:
+    """The pids of this process's children whose command line has `words`."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            parent = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+            command = (stat.parent / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except (OSError, ValueError, IndexError):
+            continue                                    # gone meanwhile
+        if parent == os.getpid() and words in command:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def test_a_killed_node_leaves_no_shared_memory_behind(tmp_path):
+    # connect() stops the node it started; when that needs SIGKILL it removes what Fast DDS
+    # left in /dev/shm.  Here the node is killed from outside, then connect() ends.
+    import signal
+    from midca.robot import ros
+    from midca.robot.launch import NodeOptions, connect
+    ros.clean_shared_memory()
+    with connect(NodeOptions(max_seconds=60)) as (link, alive):
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and not link.client.server_is_ready():
+            link.spin(0.1)
+        [child] = children_running("robot sim")
+        os.kill(child, signal.SIGKILL)
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and alive():
+            time.sleep(0.05)
+        assert not alive()
+    check = subprocess.run([sys.executable, str(Path(sys.prefix) / "tools" / "fastdds" / "fastdds.py"),
+                            "shm", "clean"], capture_output=True, text=True, timeout=60)
+    assert "0 zombie segments cleaned" in check.stdout, check.stdout
 
 
 def test_a_block_dropped_in_transit_is_noticed_and_the_goal_still_achieved(tmp_path):
-    attempts(lambda: dropped_and_achieved(tmp_path))
-
-
-def dropped_and_achieved(tmp_path):
     # The node draws once per successful pickup; with seed 229 its draws at p = 0.5 keep the
     # first block, drop the second (c, in the first tower's plan) and keep the next six.
     r = run("--cycles", "14", "--seed", "229", "--drop-prob", "0.5", "--trace", "t.jsonl", "--force",
@@ -109,7 +150,7 @@ def dropped_and_achieved(tmp_path):
 def test_the_console_steps_the_agent_on_the_simulated_robot(tmp_path):
     r = subprocess.run([str(MIDCA), "console", "--robot", "sim", "--strategy", "exogenous",
                         "--set", "fire_probability=0"], input="\n\nskip 5\nshow\nmemory inbox\nquit\n",
-                       capture_output=True, text=True, cwd=tmp_path, env=ENV, timeout=180)
+                       capture_output=True, text=True, cwd=tmp_path, timeout=180)
     assert r.returncode == 0, r.stderr
     out = r.stdout
     assert out.splitlines()[0] == 'cycle 1 simulate: {"events": []}'  # a robot's world: none

@@ -92,7 +92,12 @@ def add_agent_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-meta", action="store_true", help="run without the meta level")
     p.add_argument("--robot", choices=["sim", "ros"],
                    help="act through a robot node: sim starts `midca robot sim` (and stops it), "
-                        "ros connects to one already running")
+                        "ros connects to one already running on the ROS 2 network "
+                        "(robot/README.md says how to reach a real robot's)")
+    p.add_argument("--act-wait", type=float, metavar="SECONDS",
+                   help="with --robot: how long a cycle waits for the robot's action; one that "
+                        "takes longer goes on into the next cycles, and is cancelled if the goal "
+                        "it serves changes (default: each cycle waits until the action is done)")
     launch.add_arguments(p, "with --robot sim: ")
 
 
@@ -102,6 +107,8 @@ def check_agent_options(args: argparse.Namespace) -> None:
     from midca.logic.domain import default_domain
     if args.cycles < 1:
         raise UsageError("--cycles must be at least 1")
+    if args.act_wait is not None and not (args.robot and args.act_wait > 0):
+        raise UsageError("--act-wait needs --robot and a number of seconds above 0")
     args.domain = args.domain or default_domain()
     settings = {}
     for item in args.settings:
@@ -113,7 +120,7 @@ def check_agent_options(args: argparse.Namespace) -> None:
 
 
 def robot_node(args: argparse.Namespace, seconds: float):
-    """With --robot, a context giving (bus, alive) for the robot node, which lives at most
+    """With --robot, a context giving (link, alive) for the robot node, which lives at most
     `seconds` when it is started here; without, a context giving None."""
     if not args.robot:
         return contextlib.nullcontext()
@@ -128,7 +135,7 @@ def robot_node(args: argparse.Namespace, seconds: float):
 
 def make_agent(args: argparse.Namespace, trace_out=None, robot=None):
     """The agent the options describe, in the built-in world or (given `robot`, the
-    (bus, alive) of `robot_node`) in the robot's."""
+    (link, alive) of `robot_node`) in the robot's."""
     from midca.cycle.agent import Agent
     if robot is None:
         return Agent.for_domain(args.domain, args.strategy, args.seed, not args.no_meta, trace_out,
@@ -137,8 +144,8 @@ def make_agent(args: argparse.Namespace, trace_out=None, robot=None):
     from midca.robot.world import RobotWorld
     domain = Domain.load(args.domain)
     start = Problem.load(start_problem(resolve_domain(args.domain), args.problem))
-    bus, alive = robot
-    world = RobotWorld(domain, start.init, bus)
+    link, alive = robot
+    world = RobotWorld(domain, start.init, link, act_wait=args.act_wait)
     world.wait_ready(alive=alive)
     return Agent(domain, world, args.strategy, not args.no_meta, args.planner, trace_out,
                  settings=args.parameters, goal=start.goal)

@@ -1,0 +1,110 @@
+"""rclpy for midca: the environment it runs in, start and stop, and bounded waits.
+
+Unless the user says otherwise, midca's ROS 2 traffic stays on this machine: a private
+domain id (ROS_DOMAIN_ID, 42 unless set) and discovery on loopback only
+(ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless set).  robot/README.md says how to point
+midca at a real robot's network instead.  Both must be in the environment before
+rclpy starts the middleware (Fast DDS, the only middleware the wheels ship).
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Callable
+
+DOMAIN_ID = "42"                # midca's private ROS 2 domain, unless ROS_DOMAIN_ID is set
+MARK = "_ROS_WHEELS_BOOTSTRAP_COMPLETE"   # set, with LD_LIBRARY_PATH, by the wheels' launcher
+
+
+def environment(env: dict | None = None) -> dict:
+    """The environment midca's ROS 2 processes run in: `env` (default os.environ, changed in
+    place) with the private domain and loopback discovery unless they are set already."""
+    env = os.environ if env is None else env
+    env.setdefault("ROS_DOMAIN_ID", DOMAIN_ID)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    return env
+
+
+def child_environment(env: dict | None = None) -> dict:
+    """A copy of the environment for a child process, with midca's ROS 2 settings.
+
+    The ROS 2 wheels make each Python of their venv start twice: the first start sets
+    LD_LIBRARY_PATH to the venv's ROS 2 libraries, marks the environment (MARK) and starts
+    again.  A child that is a Python of another venv would see the mark, skip its own
+    start-up and fail on this venv's libraries; without both, any Python sets itself up.
+    A library path without the mark is the user's own, and stays."""
+    env = dict(os.environ if env is None else env)
+    if env.pop(MARK, None) is not None:
+        env.pop("LD_LIBRARY_PATH", None)
+    return environment(env)
+
+
+def clean_shared_memory() -> None:
+    """Remove what a killed Fast DDS participant left in /dev/shm (only segments no live
+    process uses), with the `fastdds shm clean` the wheels ship; quietly nothing without it."""
+    tool = Path(sys.prefix) / "tools" / "fastdds" / "fastdds.py"
+    if tool.is_file():
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            subprocess.run([sys.executable, str(tool), "shm", "clean"], env=child_environment(),
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=30)
+
+
+@contextlib.contextmanager
+def started(args: list[str] | None = None):
+    """rclpy started in this process (with midca's environment), and shut down after.
+
+    rclpy's own signal handlers are not installed: the caller decides what SIGINT and
+    SIGTERM do (the robot node stops its loop and shuts down cleanly)."""
+    environment()
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+    context = rclpy.Context()
+    rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        yield context
+    finally:
+        context.try_shutdown()
+
+
+def wait(done: Callable[[], bool], executor, timeout: float, step: float = 0.05) -> bool:
+    """Spin `executor` until `done()` or `timeout` seconds pass; whether it is done."""
+    deadline = time.monotonic() + max(0.0, timeout)
+    while not done():
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return done()
+        executor.spin_once(timeout_sec=min(step, left))
+    return True
+
+
+# -- looking at the bus (`midca ros`) ------------------------------------------------------
+
+def message_class(type_name: str):
+    """The Python class of a ROS 2 interface type, `pkg/msg/Name` (as the graph names it).
+
+    ValueError when its package is not installed in this Python."""
+    import importlib
+    package, kind, name = (type_name.split("/") + ["", ""])[:3]
+    try:
+        return getattr(importlib.import_module(f"{package}.{kind}"), name)
+    except (ImportError, AttributeError, ValueError):
+        raise ValueError(f"the type {type_name} is not installed here (its Python package "
+                         f"{package!r} is missing)") from None
+
+
+def to_plain(value):
+    """A ROS 2 message as plain data for JSON or people: messages become dicts of their
+    fields in definition order, arrays lists; numbers and text stay."""
+    if hasattr(value, "get_fields_and_field_types"):
+        return {name: to_plain(getattr(value, name)) for name in value.get_fields_and_field_types()}
+    if isinstance(value, (list, tuple)) or type(value).__name__ in ("ndarray", "array"):
+        return [to_plain(v) for v in value]
+    if isinstance(value, bytes):
+        return list(value)
+    if hasattr(value, "item"):               # numpy scalars
+        return value.item()
+    return value
