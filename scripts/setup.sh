@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Set up whatever is missing for midca, and nothing else: Debian packages it
-# needs, an SWI-Prolog new enough for janus-swi, and the virtual environment
-# at .venv/.  Idempotent; each step checks before it acts, so a second run
-# takes a second or two.  It never edits the system's apt sources.
+# needs, an SWI-Prolog new enough for janus-swi, the virtual environment at
+# .venv/ with ROS 2 Jazzy's wheels, and midca's ROS 2 interfaces (robot/interfaces/)
+# built into it.  Idempotent; each step checks before it acts, so a second run
+# takes a second or two and says nothing.  It never edits the system's apt sources.
 #
 #   scripts/setup.sh            # set up to run midca (used by scripts/run)
 #   scripts/setup.sh --tests    # and what the tests need too (used by scripts/test):
@@ -10,10 +11,11 @@
 #   MIDCA_PYTHON=python3.12 scripts/setup.sh
 set -euo pipefail
 
-extras=test,bench
+extras=ros,rosidl,test,bench
+all_extras=$extras,full
 for_tests=
 case "${1:-}" in
-    --tests) for_tests=1; extras=test,bench,full ;;
+    --tests) for_tests=1; extras=$all_extras ;;
     "") ;;
     *) printf 'setup: unknown option %s (known: --tests)\n' "$1" >&2; exit 2 ;;
 esac
@@ -31,8 +33,16 @@ as_root() {
     else die "need root to run: $* (run as root, or install sudo)"; fi
 }
 
+# Run from a Python of a ROS 2 venv (a test, say), this shell inherits the library
+# path the wheels' bootstrapper set for that venv; drop it, so that each Python
+# started here sets up its own (robot/ros_env.py says more).
+if [ -n "${_ROS_WHEELS_BOOTSTRAP_COMPLETE:-}" ]; then
+    unset LD_LIBRARY_PATH _ROS_WHEELS_BOOTSTRAP_COMPLETE
+fi
+
+scratch=$(mktemp -d); trap 'rm -rf "$scratch"' EXIT    # scratch files, gone on exit
 apt_updated=
-apt_log=$(mktemp); trap 'rm -f "$apt_log"' EXIT
+apt_log=$scratch/apt.log
 apt_get() {  # apt_get ARGS...: quiet unless it fails, then show what apt said
     as_root env DEBIAN_FRONTEND=noninteractive apt-get -y -q "$@" >"$apt_log" 2>&1 \
         || { tail -n 20 "$apt_log" >&2; return 1; }
@@ -129,7 +139,7 @@ fi
 stamp=$venv/.midca-setup
 want="$(sha256sum "$root/pyproject.toml" | cut -c1-16) $swi_home"
 have=$(cat "$stamp" 2>/dev/null || true)
-if { [ "$have" != "$want $extras" ] && [ "$have" != "$want test,bench,full" ]; } \
+if { [ "$have" != "$want $extras" ] && [ "$have" != "$want $all_extras" ]; } \
         || ! "$venv/bin/python" -c 'import midca' 2>/dev/null; then
     say "installing midca and its Python packages ($extras) into .venv/"
     # janus-swi finds the SWI-Prolog to build against through `swipl` on PATH.
@@ -137,6 +147,56 @@ if { [ "$have" != "$want $extras" ] && [ "$have" != "$want test,bench,full" ]; }
         -e "$root[$extras]" || die "pip install failed"
     echo "$want $extras" > "$stamp"
 fi
+
+# --- midca's ROS 2 interfaces ---------------------------------------------
+# rclpy has no dynamic messages, so the types no wheel ships (Baxter's JointCommand,
+# midca's Skill action and ObjectsSeen) are generated from robot/interfaces/ by the
+# ROS 2 generators of the `rosidl` extra and installed into .venv/ itself, where the
+# wheels' bootstrapper puts every library on the library path: nothing to source.
+interfaces=$root/robot/interfaces
+packages=(baxter_core_msgs midca_msgs)
+site=$(echo "$venv"/lib/python3*/site-packages)
+ifaces_stamp=$venv/.midca-interfaces
+# Build again when the sources, the Python or any ROS 2 wheel changed.
+ifaces_want="$( (cd "$interfaces" && find . -type f | LC_ALL=C sort | xargs sha256sum) \
+    | sha256sum | cut -c1-16) $(basename "$(dirname "$site")") ros-$( (cd "$site" \
+    && ls -d ros_*.dist-info) | sha256sum | cut -c1-16)"
+built() {  # built PKG: its Python module and its C type support are in .venv/
+    [ -f "$site/$1/__init__.py" ] && [ -f "$venv/lib/lib$1__rosidl_typesupport_c.so" ]
+}
+build_step() {  # build_step PKG STEP CMD...: run quietly; on failure show the log's end and stop
+    local pkg=$1 step=$2 log=$scratch/build-$1.log; shift 2
+    "$@" >>"$log" 2>&1 && return
+    tail -n 25 "$log" >&2
+    die "building robot/interfaces/$pkg failed at its $step step (the end of its log is above)"
+}
+build_interface() {  # build_interface PKG: configure, build and install it into .venv/
+    local src=$interfaces/$1 build=$scratch/build-$1 manifest=$venv/.midca-interfaces-$1.files
+    # Remove what the last build installed, so that nothing dropped from the sources stays.
+    if [ -f "$manifest" ]; then xargs -d '\n' rm -f < "$manifest"; rm -f "$manifest"; fi
+    build_step "$1" configure cmake -S "$src" -B "$build" -DCMAKE_BUILD_TYPE=Release \
+        -DBUILD_TESTING=OFF -DCMAKE_PREFIX_PATH="$venv" -DCMAKE_INSTALL_PREFIX="$venv" \
+        -DPython3_EXECUTABLE="$venv/bin/python" \
+        -DCMAKE_PROJECT_INCLUDE="$interfaces/drop-wheel-includes.cmake"
+    build_step "$1" build cmake --build "$build" -j "$(nproc)"
+    build_step "$1" install cmake --install "$build"
+    cp "$build/install_manifest.txt" "$manifest"
+}
+stale=
+for pkg in "${packages[@]}"; do built "$pkg" || stale=1; done
+if [ -n "$stale" ] || [ "$(cat "$ifaces_stamp" 2>/dev/null || true)" != "$ifaces_want" ]; then
+    say "building midca's ROS 2 interfaces (${packages[*]}) into .venv/"
+    missing=()
+    for tool in cmake g++ make; do command -v "$tool" >/dev/null || missing+=("$tool"); done
+    [ ${#missing[@]} -eq 0 ] || apt_install "${missing[@]}"
+    rm -f "$ifaces_stamp"
+    # The generators find other packages through the ament index, read from this variable only.
+    export AMENT_PREFIX_PATH=$venv
+    for pkg in "${packages[@]}"; do build_interface "$pkg"; done
+    unset AMENT_PREFIX_PATH
+    echo "$ifaces_want" > "$ifaces_stamp"
+fi
+
 # The tests open the simulation's window on a virtual X display.
 if [ -n "$for_tests" ]; then
     command -v xvfb-run >/dev/null && command -v xauth >/dev/null || apt_install xvfb xauth
