@@ -161,6 +161,30 @@ def test_doctor_reports_every_part(tmp_path):
     # The optional parts say whether they are there and what they are for.
     assert re.search(r"meshes\s+present \(Baxter for --model full, example-robot-data 6\.0\.0\)", r.stdout)
     assert re.search(r"display\s+(present \(--gui\)|absent \(optional, for --gui\): )", r.stdout)
+    # ROS 2: rclpy, a middleware that starts, and midca's interfaces, built with their libraries.
+    assert re.search(r"rclpy\s+\d+\.\d+\.\d+", r.stdout)
+    assert re.search(r"middleware\s+rmw_fastrtps_cpp \(starts\)", r.stdout)
+    assert re.search(r"baxter_core_msgs\s+built: msg/JointCommand$", r.stdout, re.M)
+    assert re.search(r"midca_msgs\s+built: action/Skill, msg/ObjectsSeen$", r.stdout, re.M)
+
+
+def test_doctor_says_when_the_middleware_asked_for_is_not_there(tmp_path):
+    # rcl ends a process that asks for a middleware it does not have; doctor says so and goes on.
+    r = subprocess.run([str(MIDCA), "doctor"], capture_output=True, text=True, cwd=tmp_path,
+                       env={**os.environ, "RMW_IMPLEMENTATION": "rmw_cyclonedds_cpp"})
+    assert r.returncode == 1
+    assert re.search(r"middleware\s+MISSING  ROS 2 does not start: Expected RMW implementation "
+                     r"identifier of 'rmw_cyclonedds_cpp'.*; unset RMW_IMPLEMENTATION=rmw_cyclonedds_cpp",
+                     r.stdout)
+    assert re.search(r"display\s+", r.stdout)             # the parts after it are still reported
+
+
+def test_doctor_says_how_to_build_a_missing_interface_package():
+    from midca.cli import doctor
+    part, version, fix = doctor.interface("no_such_msgs", ["msg.Nothing"])
+    assert (part, version) == ("no_such_msgs", "")
+    assert fix == ("cannot use no_such_msgs.msg.Nothing (ModuleNotFoundError: No module named "
+                   "'no_such_msgs'); run scripts/setup.sh in the midca repository")
 
 
 def test_doctor_says_how_to_fix_a_missing_prolog(tmp_path):

@@ -1,13 +1,17 @@
 """`midca doctor`: is every part midca needs installed, and does it work?
 
-Each part is imported or started here, one at a time, so that a missing part is
-reported with its fix rather than ending the command.
+Each part is imported or started here, one at a time (ROS 2's in a child process),
+so that a missing part is reported with its fix rather than ending the command.
 """
 from __future__ import annotations
 
 import argparse
 import importlib
 import importlib.metadata as metadata
+import json
+import os
+import re
+import subprocess
 import sys
 
 from midca.cli import table
@@ -56,12 +60,73 @@ def _swi() -> list[tuple[str, str, str]]:
         return [("SWI-Prolog", "", f"{e}; {SETUP}")]
 
 
-def _rclpy() -> tuple[str, str, str]:
+# midca's interface packages (robot/interfaces/, built into the venv by scripts/setup.sh),
+# each with its types as `msg.Name` or `action.Name`.
+INTERFACES = {"baxter_core_msgs": ["msg.JointCommand"],
+              "midca_msgs": ["action.Skill", "msg.ObjectsSeen"]}
+ROS_CHILD = "import json; from midca.cli import doctor; print(json.dumps(doctor.ros_rows()))"
+
+
+def _ros() -> list[tuple[str, str, str]]:
+    """rclpy's rows, found by a child process of this venv's Python.
+
+    rcl ends the process that loads it when RMW_IMPLEMENTATION names a middleware it
+    was not given, and doctor must outlive that.  The child's discovery stays on
+    loopback, in a domain of its own, so that no other ROS 2 process sees the check.
+    """
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
+           "ROS_DOMAIN_ID": str(100 + os.getpid() % 100)}
     try:
-        importlib.import_module("rclpy")
-        return "rclpy", "present (ROS 2 transport)", ""
-    except Exception:
-        return "rclpy", "absent (optional: Cyclone DDS speaks ROS 2's wire protocol instead)", ""
+        r = subprocess.run([sys.executable, "-c", ROS_CHILD], env=env, capture_output=True,
+                           text=True, timeout=60)
+        if r.returncode == 0:
+            return [tuple(row) for row in json.loads(r.stdout.splitlines()[-1])]
+        said = (r.stderr.strip().splitlines() or [f"exit code {r.returncode}"])[-1]
+        said = re.sub(r"^\[\w+\] \[[\d.]+\] \[[\w.]+\]: ", "", said)    # ROS 2's log prefix
+    except subprocess.TimeoutExpired:
+        said = "no answer within 60 s"
+    asked = os.environ.get("RMW_IMPLEMENTATION")
+    fix = (f"unset RMW_IMPLEMENTATION={asked} to use rmw_fastrtps_cpp, the one scripts/setup.sh installs"
+           if asked else SETUP)
+    return [("rclpy", _version("ros-jazzy-rclpy"), ""),
+            ("middleware", "", f"ROS 2 does not start: {said}; {fix}")]
+
+
+def ros_rows() -> list[tuple[str, str, str]]:
+    """rclpy, whether its middleware starts, and midca's interface packages (run in the child)."""
+    try:
+        rclpy = importlib.import_module("rclpy")
+    except Exception as e:             # any failure to import is what doctor reports
+        return [("rclpy", "", f"cannot import rclpy ({e.__class__.__name__}: {e}); {SETUP}")]
+    return [("rclpy", _version("ros-jazzy-rclpy"), ""), _middleware(rclpy),
+            *(interface(package, types) for package, types in INTERFACES.items())]
+
+
+def _middleware(rclpy) -> tuple[str, str, str]:
+    """Start ROS 2 once, with a node, and say which middleware ran."""
+    context = rclpy.Context()
+    try:
+        rclpy.init(context=context)
+        rclpy.create_node("midca_doctor", context=context).destroy_node()
+        return "middleware", f"{rclpy.get_rmw_implementation_identifier()} (starts)", ""
+    except Exception as e:             # rclpy's RCLError, or the middleware's own
+        return "middleware", "", f"ROS 2 does not start ({e.__class__.__name__}: {e}); {SETUP}"
+    finally:
+        context.try_shutdown()
+
+
+def interface(package: str, types: list[str]) -> tuple[str, str, str]:
+    """(package, what it has, fix): each type imports and serialises, so its C type support loads."""
+    from rclpy.serialization import serialize_message
+    try:
+        for name in types:
+            kind, type_name = name.split(".")
+            cls = getattr(importlib.import_module(f"{package}.{kind}"), type_name)
+            for message in (cls.Goal, cls.Result, cls.Feedback) if kind == "action" else (cls,):
+                serialize_message(message())
+    except Exception as e:             # not built, or built without its libraries
+        return package, "", f"cannot use {package}.{name} ({e.__class__.__name__}: {e}); {SETUP}"
+    return package, "built: " + ", ".join(name.replace(".", "/") for name in types), ""
 
 
 def _robot_options() -> list[tuple[str, str, str]]:
@@ -87,6 +152,6 @@ def report() -> list[tuple[str, str, str]]:
     rows.append(_module("numpy", "numpy"))
     rows.append(_module("pybullet", "pybullet"))
     rows.append(_module("cyclonedds", "cyclonedds"))
-    rows.append(_rclpy())
+    rows += _ros()
     rows += _robot_options()
     return rows
