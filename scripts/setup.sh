@@ -157,10 +157,10 @@ interfaces=$root/robot/interfaces
 packages=(baxter_core_msgs midca_msgs)
 site=$(echo "$venv"/lib/python3*/site-packages)
 ifaces_stamp=$venv/.midca-interfaces
-# Build again when the sources, the Python or any ROS 2 wheel changed.
-ifaces_want="$( (cd "$interfaces" && find . -type f | LC_ALL=C sort | xargs sha256sum) \
-    | sha256sum | cut -c1-16) $(basename "$(dirname "$site")") ros-$( (cd "$site" \
-    && ls -d ros_*.dist-info) | sha256sum | cut -c1-16)"
+# Build again when the sources, the Python or any ROS 2 wheel (its name has its version) changed.
+sources=$(cd "$interfaces" && find . -type f | LC_ALL=C sort | xargs sha256sum | sha256sum | cut -c1-16)
+wheels=$(cd "$site" && ls -d ros_*.dist-info | sha256sum | cut -c1-16)
+ifaces_want="sources $sources $(basename "$(dirname "$site")") ros-wheels $wheels"
 built() {  # built PKG: its Python module and its C type support are in .venv/
     [ -f "$site/$1/__init__.py" ] && [ -f "$venv/lib/lib$1__rosidl_typesupport_c.so" ]
 }
