@@ -132,6 +132,7 @@ def connect(options: NodeOptions | None = None):
     """
     from midca.robot import ros
     from midca.robot.world import RobotLink, RobotLost
+    ros.check()                              # before any process starts
     child = None
     with tempfile.TemporaryFile("w+") as log:
         if options is not None:

@@ -36,8 +36,9 @@ from midca.robot.skills import Skills
 SWITCH_INTERVAL = 0.0005       # seconds between the GIL's hand-overs (Python's default: 0.005)
 IDLE_WAIT = 0.002              # seconds the idle loop waits for a skill or a command
 COMMAND_SECONDS = 5.0          # seconds the physics runs on after a joint command, for the arm to get there
-RESULT_KEPT = 10               # seconds a finished skill's result waits to be fetched: every
-                               # goal still kept is in each status message the server sends
+RESULT_KEPT = 2                # seconds a finished skill's result is kept for a client to fetch
+                               # (the agent asks as soon as its goal is accepted); every goal
+                               # kept is in each status message the server sends
 PARAMETERS = {                 # name -> default: the node's ROS 2 parameters
     "model": "simple",         # simple (primitive shapes) or full (Rethink's meshes)
     "seed": 0,                 # for the layout, the noise and the faults
@@ -77,6 +78,7 @@ class Job:
     reason: str = ""
     cancel: bool = False
     cancelled: bool = False
+    seen: object = None               # the ObjectsSeen of its end, for its result
     changed: threading.Condition = field(default_factory=threading.Condition)
 
     def update(self, **values) -> None:
@@ -118,6 +120,8 @@ def node_class():
             self.stopping = threading.Event()
             self.job: Job | None = None
             self.sim: Sim | None = None
+            self.still = None                  # the view of the world at rest, repeated while it is
+            self.views = 0                     # views of a world at rest drawn so far
             self._last_joint = self._last_objects = 0.0
             self._paced_from: tuple[float, float] | None = None     # (wall, sim) time paced from
             self.joints = self.create_publisher(JointState, JOINT_STATES, 10)
@@ -156,7 +160,8 @@ def node_class():
                 goal_handle.succeed()
             else:
                 goal_handle.abort()
-            return Skill.Result(success=job.ok, reason=job.reason)
+            return Skill.Result(success=job.ok, reason=job.reason,
+                                **({"seen": job.seen} if job.seen is not None else {}))
 
         # -- the main loop's side: the simulation ---------------------------------------------
         def run(self, sim: Sim, max_seconds: float) -> None:
@@ -170,12 +175,15 @@ def node_class():
             executor.add_node(self)
             spinner = threading.Thread(target=executor.spin, daemon=True)
             spinner.start()
-            self.publish(force=True)
+            self.at_rest()
             deadline = time.monotonic() + max_seconds
             try:
-                moving_until = 0.0
+                moving_until, stepped = 0.0, False
                 while not self.stopping.is_set() and time.monotonic() < deadline:
                     stepping = self.p["pace"] > 0 or time.monotonic() < moving_until
+                    if stepped and not stepping:
+                        self.at_rest()                  # the arm got where it was sent
+                    stepped = stepping
                     try:
                         job = self.jobs.get(timeout=0.0 if stepping else IDLE_WAIT)
                     except queue.Empty:
@@ -207,7 +215,7 @@ def node_class():
                 result = None
             finally:
                 self.job = None
-            self.publish(force=True)                   # the view after the skill, before its end
+            job.seen = self.at_rest()                  # the view after the skill, before its end
             if result is None:
                 job.update(done=True, cancelled=True, reason="cancelled: the arms stopped where they were")
             else:
@@ -218,6 +226,7 @@ def node_class():
             that was cancelled."""
             if self.p["pace"] > 0:
                 self._keep_pace()
+            self.still = None                          # the world moves
             self.publish()
             if self.job is not None and self.job.cancel:
                 raise Interrupted()
@@ -264,22 +273,35 @@ def node_class():
                 self.joints.publish(msg)
                 self._last_joint = now
             if objects_due:
-                seen = ObjectsSeen(names=list(self.sim.objects),
-                                   shapes=[o.kind for o in self.sim.objects.values()],
-                                   left_hand=self.sim.held["left"] or "",
-                                   right_hand=self.sim.held["right"] or "")
-                seen.header.stamp, seen.header.frame_id = stamp, "base"
-                for name in seen.names:
-                    pose = Pose()
-                    pose.position.x, pose.position.y, pose.position.z = self.seen(name)
-                    seen.poses.append(pose)
+                seen = self.still or self.view(self.noise)
+                seen.header.stamp = stamp
                 self.objects.publish(seen)
                 self._last_objects = now
 
-        def seen(self, name: str) -> list[float]:
-            """Where the robot sees an object: its pose, with noise when asked for."""
-            noise = self.p["pose_noise"]
-            return [v + self.noise.gauss(0.0, noise) if noise else v for v in self.sim.pose(name)]
+        def at_rest(self):
+            """Draw the view of the world now at rest, publish it, and repeat it until the
+            world moves again.  Its noise comes from a generator of its own (the seed and
+            how many such views came before), so a run's views after each skill follow the
+            seed, however many views the robot published in between."""
+            self.views += 1
+            self.still = self.view(random.Random(f"noise {self.p['seed']} view {self.views}"))
+            self.publish(force=True)
+            return self.still
+
+        def view(self, noise: random.Random):
+            """The ObjectsSeen of the objects now, with pose noise drawn from `noise`."""
+            seen = ObjectsSeen(names=list(self.sim.objects),
+                               shapes=[o.kind for o in self.sim.objects.values()],
+                               left_hand=self.sim.held["left"] or "",
+                               right_hand=self.sim.held["right"] or "")
+            seen.header.stamp, seen.header.frame_id = self.get_clock().now().to_msg(), "base"
+            sigma = self.p["pose_noise"]
+            for name in seen.names:
+                pose = Pose()
+                pose.position.x, pose.position.y, pose.position.z = (
+                    v + noise.gauss(0.0, sigma) if sigma else v for v in self.sim.pose(name))
+                seen.poses.append(pose)
+            return seen
 
     return RobotNode
 

@@ -16,6 +16,8 @@ import time
 from pathlib import Path
 from typing import Callable
 
+from midca.errors import MidcaError
+
 DOMAIN_ID = "42"                # midca's private ROS 2 domain, unless ROS_DOMAIN_ID is set
 MARK = "_ROS_WHEELS_BOOTSTRAP_COMPLETE"   # set, with LD_LIBRARY_PATH, by the wheels' launcher
 
@@ -53,6 +55,27 @@ def clean_shared_memory() -> None:
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=30)
 
 
+class RosUnavailable(MidcaError):
+    """ROS 2 cannot start here; the message says why and what to do."""
+
+
+def check() -> None:
+    """RosUnavailable unless rclpy, midca's interfaces and the middleware asked for are here.
+
+    rcl ends the whole process when RMW_IMPLEMENTATION names a middleware it lacks, so that
+    is checked first, in Python; the wheels ship Fast DDS (rmw_fastrtps_cpp) only."""
+    import importlib.util
+    missing = [m for m in ("rclpy", "sensor_msgs", "baxter_core_msgs", "midca_msgs")
+               if importlib.util.find_spec(m) is None]
+    if missing:
+        raise RosUnavailable(f"ROS 2 is not set up in this Python ({', '.join(missing)} missing): "
+                             "run scripts/setup.sh in the midca repository")
+    rmw, libraries = os.environ.get("RMW_IMPLEMENTATION"), Path(sys.prefix) / "lib"
+    if rmw and (libraries / "librmw_fastrtps_cpp.so").exists() and not (libraries / f"lib{rmw}.so").exists():
+        raise RosUnavailable(f"RMW_IMPLEMENTATION={rmw}, which is not installed here: unset it to use "
+                             "rmw_fastrtps_cpp, the middleware scripts/setup.sh installs")
+
+
 @contextlib.contextmanager
 def started(args: list[str] | None = None):
     """rclpy started in this process (with midca's environment), and shut down after.
@@ -60,6 +83,7 @@ def started(args: list[str] | None = None):
     rclpy's own signal handlers are not installed: the caller decides what SIGINT and
     SIGTERM do (the robot node stops its loop and shuts down cleanly)."""
     environment()
+    check()
     import rclpy
     from rclpy.signals import SignalHandlerOptions
     context = rclpy.Context()

@@ -17,9 +17,11 @@ when it waits (nothing runs behind the agent's back).  `RobotWorld` is the `Worl
   or dropped the goal it serves, in which case Act `cancel`s it: the robot stops its arms
   where they are and the skill's result says cancelled.
 
-Every view is checked before use (names the domain can take, finite coordinates, one
-pose a name); a malformed one is logged in one line on stderr and ignored, though it still
-shows that the robot is there.  With nothing from the robot for LOST_AFTER seconds, the
+A skill's result carries the view of its end, which is what the next Perceive sees
+(unless a newer one comes); a view stamped before the one in hand arrived late and is
+dropped.  Every view is checked before use (names the domain can take, finite
+coordinates, one pose a name); a malformed one is logged in one line on stderr and
+ignored, though it still shows that the robot is there.  With nothing from the robot for LOST_AFTER seconds, the
 connection is lost (RobotLost).
 """
 from __future__ import annotations
@@ -141,6 +143,8 @@ class RobotWorld:
         self.inbox = {topic: deque(maxlen=INBOX_KEEP) for topic in (OBJECTS, FEEDBACK, RESULTS)}
         self.events: list = []
         self.last_view = None
+        self.last_stamp = (0, 0)                         # of the view in hand: older ones are late
+        self._perceived = None                           # (view, rest) the state was made of
         self.flight: Flight | None = None
         self.state = frozenset(beliefs)
 
@@ -149,15 +153,22 @@ class RobotWorld:
         """Take what arrived into the inbox; RobotLost when the robot has been silent too long."""
         self.link.spin(timeout)
         while self.link.arrived:
-            msg = self.link.arrived.popleft()
-            view, why = read_view(msg)
-            if view is None:
-                _ignored(OBJECTS, why)
-            else:
-                self.last_view = view
-                self.inbox[OBJECTS].append(view)
+            self._take_view(self.link.arrived.popleft())
         if time.monotonic() - self.link.last_heard > LOST_AFTER:
             raise RobotLost(f"no message from the robot for {LOST_AFTER:g} s: the connection is lost")
+
+    def _take_view(self, msg) -> None:
+        """Keep a view unless it is malformed (logged) or older than the one in hand (a view
+        sent before a skill's result may arrive after the result's own)."""
+        view, why = read_view(msg)
+        if view is None:
+            _ignored(OBJECTS, why)
+            return
+        stamp = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if stamp < self.last_stamp:
+            return
+        self.last_view, self.last_stamp = view, stamp
+        self.inbox[OBJECTS].append(view)
 
     def wait_ready(self, timeout: float = 30.0, alive=None) -> None:
         """Wait for a first valid view and the skill action's server (the node may be
@@ -184,9 +195,10 @@ class RobotWorld:
     def observe(self) -> frozenset:
         """The state from the newest valid view; until there is one, the beliefs it started with."""
         self._drain()
-        if self.last_view is not None:
+        if self.last_view is not None and self._perceived != (self.last_view, self.rest):
             self.state = self.rest | self.vocabulary.perceived(self.rest, self.last_view["poses"],
                                                               self.last_view["held"])
+            self._perceived = (self.last_view, self.rest)    # the same view, the same atoms
         return self.state
 
     # -- acting ------------------------------------------------------------------------------
@@ -243,11 +255,19 @@ class RobotWorld:
                 self._cancel_goal(f)
                 return f"no answer within {SKILL_TIMEOUT:g} s"
             return "waiting"
+        result = self._take_result(f)
+        f.goal = None
+        return "done" if result.success else result.reason
+
+    def _take_result(self, f: Flight):
+        """The result of the flight's current skill, into the inbox; the view it carries
+        (what the robot saw at the skill's end, when it says) is the newest view."""
         result = f.result.result().result
         self.inbox[RESULTS].append({"skill": f.skills[f.index][0], "success": result.success,
                                     "reason": result.reason})
-        f.goal = None
-        return "done" if result.success else result.reason
+        if result.seen.header.stamp.sec or result.seen.header.stamp.nanosec:
+            self._take_view(result.seen)
+        return result
 
     def _feedback(self, f: Flight, stage: str) -> None:
         f.stages.append(stage)
@@ -272,9 +292,7 @@ class RobotWorld:
         until = time.monotonic() + 10.0
         self._wait(lambda: cancelling.done() and (f.result is None or f.result.done()), until)
         if f.result is not None and f.result.done():
-            result = f.result.result().result
-            self.inbox[RESULTS].append({"skill": f.skills[f.index][0], "success": result.success,
-                                        "reason": result.reason})
+            self._take_result(f)
         f.goal = None
 
     def in_flight(self) -> str | None:

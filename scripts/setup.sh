@@ -35,7 +35,7 @@ as_root() {
 
 # Run from a Python of a ROS 2 venv (a test, say), this shell inherits the library
 # path the wheels' bootstrapper set for that venv; drop it, so that each Python
-# started here sets up its own (robot/ros_env.py says more).
+# started here sets up its own (midca.robot.ros.child_environment says more).
 if [ -n "${_ROS_WHEELS_BOOTSTRAP_COMPLETE:-}" ]; then
     unset LD_LIBRARY_PATH _ROS_WHEELS_BOOTSTRAP_COMPLETE
 fi

@@ -2,6 +2,7 @@
 ROS 2 (rclpy) on the tests' own loopback network (conftest.py)."""
 import json
 import os
+import re
 import subprocess
 import sys
 import time
@@ -154,8 +155,26 @@ def test_the_console_steps_the_agent_on_the_simulated_robot(tmp_path):
     assert r.returncode == 0, r.stderr
     out = r.stdout
     assert out.splitlines()[0] == 'cycle 1 simulate: {"events": []}'  # a robot's world: none
-    assert '"messages": {"/robot/objects": 1}' in out.splitlines()[1]   # seen through the topic
+    assert re.search(r'"messages": \{"/robot/objects": \d+\}', out.splitlines()[1])   # seen through the topic
     assert "cycle 5: score" in out                              # whole cycles ran
     towers = out.split("cycle 5: score")[1]
     assert towers.index("[c]") < towers.index("[b]") < towers.index("[a]")   # c on b, built
     assert out.split("inbox = ")[1].startswith('{"/robot/objects": [{"poses": {')
+
+
+def test_the_same_seed_gives_the_same_run_on_the_robot_with_noise_and_drops(tmp_path):
+    # The physics runs within skills only, and each view after a skill draws its noise from
+    # the seed: so the agent sees, decides and does the same, however busy the machine is.
+    # (How many views arrive in between depends on the clock: perceive's counts are left out.)
+    def once(name: str):
+        r = run("--cycles", "30", "--seed", "3", "--drop-prob", "0.3", "--pose-noise", "0.002",
+                "--trace", name, "--json", tmp_path=tmp_path)
+        assert r.returncode == 0, r.stderr
+        records = [json.loads(line) for line in (tmp_path / name).read_text().splitlines()]
+        return json.loads(r.stdout), [rec for rec in records if rec["phase"] != "perceive"]
+    first, again = once("1.jsonl"), once("2.jsonl")
+    assert first == again
+    summary, records = first
+    drops = [rec for rec in records if rec["phase"] == "interpret" and rec["level"] == "object"
+             and rec["outputs"]["discrepancy"]]
+    assert drops and summary["towers"] >= 1                   # something to repeat: drops, towers

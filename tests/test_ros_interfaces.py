@@ -2,7 +2,7 @@
 
 The generated types are checked as rclpy sees them: their fields and constants, a trip
 through ROS 2's serialisation, and a JointCommand sent from one process to another on
-loopback.  Also the environment a child of another venv is given (robot/ros_env.py).
+loopback.  Also the environment a child process is given (midca.robot.ros.child_environment).
 """
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Header
 
-from midca.robot.ros_env import MARK, clean_child_env
+from midca.robot.ros import MARK, child_environment
 
 
 def a_command() -> JointCommand:
@@ -36,7 +36,7 @@ def test_the_types_import_from_any_folder_with_nothing_sourced(tmp_path):
             "from rclpy.serialization import serialize_message as s\n"
             "for t in (b.JointCommand, m.ObjectsSeen, a.Skill.Goal, a.Skill.Result, a.Skill.Feedback):\n"
             "    s(t())\n")
-    env = {k: v for k, v in clean_child_env(os.environ).items()
+    env = {k: v for k, v in child_environment(os.environ).items()
            if not k.startswith(("AMENT_", "ROS_", "PYTHON"))}
     r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True,
                        text=True, timeout=60)
@@ -61,7 +61,8 @@ def test_objects_seen_names_shapes_poses_and_what_each_hand_holds():
 
 def test_skill_action_goal_result_and_feedback():
     assert Skill.Goal.get_fields_and_field_types() == {"skill": "string", "args": "sequence<string>"}
-    assert Skill.Result.get_fields_and_field_types() == {"success": "boolean", "reason": "string"}
+    assert Skill.Result.get_fields_and_field_types() == {"success": "boolean", "reason": "string",
+                                                         "seen": "midca_msgs/ObjectsSeen"}
     assert Skill.Feedback.get_fields_and_field_types() == {"stage": "string"}
 
 
@@ -73,7 +74,8 @@ def test_skill_action_goal_result_and_feedback():
                             orientation=Quaternion(z=0.7071, w=0.7071))],
                 left_hand="", right_hand="d"),
     Skill.Goal(skill="reach_above", args=["table"]),
-    Skill.Result(success=False, reason="pose not reached"),
+    Skill.Result(success=False, reason="pose not reached", seen=ObjectsSeen(names=["a"], shapes=["block"],
+                                                                            poses=[Pose()])),
     Skill.Feedback(stage="moving above d"),
 ], ids=lambda m: type(m).__name__)
 def test_a_message_survives_serialisation_unchanged(message):
@@ -133,8 +135,12 @@ def test_a_joint_command_travels_between_two_processes_on_loopback(monkeypatch):
 def test_a_child_loses_the_bootstrappers_library_path_and_mark_only():
     env = {"PATH": "/usr/bin", "LD_LIBRARY_PATH": "/venv/lib:/venv/ros_rcl.libs", MARK: "1",
            "ROS_DOMAIN_ID": "7"}
-    assert clean_child_env(env) == {"PATH": "/usr/bin", "ROS_DOMAIN_ID": "7"}
+    assert child_environment(env) == {"PATH": "/usr/bin", "ROS_DOMAIN_ID": "7",
+                                      "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     assert MARK in env                                    # the caller's own is left alone
-    # A library path the bootstrapper did not set is the user's: it stays.
-    assert clean_child_env({"LD_LIBRARY_PATH": "/opt/lib"}) == {"LD_LIBRARY_PATH": "/opt/lib"}
-
+    # A library path the bootstrapper did not set is the user's: it stays; so do the
+    # user's own ROS 2 settings.
+    assert child_environment({"LD_LIBRARY_PATH": "/opt/lib", "ROS_DOMAIN_ID": "3",
+                              "ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET"}) == {
+        "LD_LIBRARY_PATH": "/opt/lib", "ROS_DOMAIN_ID": "3", "ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET"}
+    assert child_environment({})["ROS_DOMAIN_ID"] == "42"              # midca's private domain

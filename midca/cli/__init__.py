@@ -1,6 +1,7 @@
 """The `midca` command line: one verb per job, output for people or (--json) for programs.
 
-Each verb is a module of this package with a one-line `HELP`, its `EXAMPLES`,
+Each verb is a module of this package with a one-line `HELP` (and, if it needs more
+room, a `DESCRIPTION` for its own --help), its `EXAMPLES`,
 `add_arguments(parser)` and `run(args) -> exit code`; `run` calls a library function
 and renders its one result.  A verb imports the library inside `run`, so that
 `midca --help` answers at once and `midca doctor` works when a part is missing.
@@ -43,7 +44,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "you trust)")
     verbs = p.add_subparsers(dest="verb", metavar="VERB")
     for name, verb in VERBS.items():
-        sub = verbs.add_parser(name, help=verb.HELP, description=verb.HELP,
+        sub = verbs.add_parser(name, help=verb.HELP, description=getattr(verb, "DESCRIPTION", verb.HELP),
                                epilog=examples(*verb.EXAMPLES),
                                formatter_class=argparse.RawDescriptionHelpFormatter)
         verb.add_arguments(sub)

@@ -151,7 +151,9 @@ def report() -> list[tuple[str, str, str]]:
     rows.append(_module("clingo", "clingo"))
     rows.append(_module("numpy", "numpy"))
     rows.append(_module("pybullet", "pybullet"))
-    rows.append(_module("cyclonedds", "cyclonedds"))
     rows += _ros()
+    test_reader = _module("cyclonedds", "cyclonedds")     # the tests' plain DDS reader only
+    rows.append(("cyclonedds", f"{test_reader[1]} (for the tests)" if not test_reader[2]
+                 else "absent (for the tests only: scripts/setup.sh --tests)", ""))
     rows += _robot_options()
     return rows

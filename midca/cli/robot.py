@@ -6,6 +6,17 @@ import argparse
 
 HELP = ("run the simulated Baxter as a ROS 2 node of its own (topics in robot/README.md); "
         "it stops by itself after --max-seconds")
+DESCRIPTION = HELP + """
+
+ROS 2 interfaces of the node (midca_robot), on ROS_DOMAIN_ID (42 unless set) and, unless
+ROS_AUTOMATIC_DISCOVERY_RANGE says otherwise, this machine only:
+  /robot/joint_states             sensor_msgs/msg/JointState         published, 66 Hz
+  /robot/objects                  midca_msgs/msg/ObjectsSeen         published, 10 Hz
+  /robot/limb/left/joint_command  baxter_core_msgs/msg/JointCommand  subscribed (position mode)
+  /robot/limb/right/joint_command baxter_core_msgs/msg/JointCommand  subscribed (position mode)
+  /robot/skill                    midca_msgs/action/Skill            action server
+The options below set the node's declared ROS 2 parameters of the same names.
+Definitions: robot/interfaces/; look at them live with `midca ros list|echo|hz`."""
 EXAMPLES = ["midca robot sim", "midca robot sim --gui --model full",
             "midca robot sim --fail-skill grasp --pose-noise 0.003 --max-seconds 120"]
 
