@@ -10,8 +10,12 @@ and the 75-cycle tower scenario, side by side with the same work done without RO
    second over --listen seconds.
 4. The tower scenario (`midca run --robot sim --strategy exogenous`, 75 cycles): the agent
    over rclpy against the node, next to the built-in world's 75 cycles (no fires, so the
-   same goals and actions) plus the physics of the same skills run on a `Sim` in this
-   process; the ratio is robot / (built-in + physics).
+   same goals and actions) plus the physics: the skills' own time as the node reports it
+   in each result (`seconds`), and, run here without ROS, the same skills on a `Sim` in
+   this process.  The ratios are robot / (built-in + physics), for each physics; and each
+   skill's goal -> result time at the agent minus its own time is the action's overhead.
+   The CPU time of both processes says how much of the machine the run used besides the
+   physics.
 
 Medians of --runs runs.
 
@@ -19,6 +23,8 @@ Medians of --runs runs.
 """
 import argparse
 import json
+import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -128,16 +134,26 @@ def physics_of(actions: list) -> float:
     return spent
 
 
-def robot_run(cycles: int) -> tuple[float, dict]:
-    """Seconds of the agent's cycles over rclpy against a node of its own, and the summary."""
+def cpu_seconds(who) -> float:
+    used = resource.getrusage(who)
+    return used.ru_utime + used.ru_stime
+
+
+def robot_run(cycles: int) -> tuple[float, dict, list, float, float]:
+    """Seconds of the agent's cycles over rclpy against a node of its own, the summary, each
+    skill's (goal -> result at the agent, the skill's own) seconds, and the CPU seconds of
+    the agent's process and of the node's, from start to stop."""
     domain = Domain.load(DOMAIN)
+    agent_cpu, node_cpu = cpu_seconds(resource.RUSAGE_SELF), cpu_seconds(resource.RUSAGE_CHILDREN)
     with connect(NodeOptions(max_seconds=60 + 10 * cycles)) as (link, alive):
         world = RobotWorld(domain, start_state(), link)
         world.wait_ready(alive=alive)
         agent = Agent(domain, world, "exogenous")
         started = time.perf_counter()
         summary = agent.run(cycles)
-        return time.perf_counter() - started, summary
+        took = time.perf_counter() - started
+    return (took, summary, world.timings, cpu_seconds(resource.RUSAGE_SELF) - agent_cpu,
+            cpu_seconds(resource.RUSAGE_CHILDREN) - node_cpu)
 
 
 def ms(values) -> str:
@@ -154,7 +170,8 @@ def main() -> int:
     parser.add_argument("--json", action="store_true", help="print the figures as JSON too")
     args = parser.parse_args()
     ros.environment()
-    out = {}
+    out = {"load_average": os.getloadavg()[0]}
+    print(f"load average before the run: {out['load_average']:.2f} (the machine's other work)")
 
     for model in ["simple"] + (["full"] if find_full() else []):
         rate = out[f"steps_per_second_{model}"] = steps_per_second(model)
@@ -167,22 +184,35 @@ def main() -> int:
           f"goal -> result {ms(result)} (medians)")
     print(f"/robot/joint_states heard by an rclpy subscriber in another process: {hz:.1f} Hz")
 
-    rows = []
+    rows, overheads, cpus = [], [], []
     for run in range(args.runs):
         built, summary, actions = built_in_run(args.cycles)
-        physics = physics_of(actions)
-        robot, on_robot = robot_run(args.cycles)
-        rows.append((built, physics, robot))
-        print(f"  run {run + 1}: built-in {built:.2f} s (score {summary['score']}, "
-              f"towers {summary['towers']}), physics {physics:.2f} s, robot {robot:.2f} s "
-              f"(score {on_robot['score']}, towers {on_robot['towers']}), "
-              f"ratio {robot / (built + physics):.2f}", flush=True)
-    built, physics, robot = (statistics.median(column) for column in zip(*rows))
-    ratio = statistics.median(r / (b + p) for b, p, r in rows)
-    out.update(built_in_s=built, physics_s=physics, robot_s=robot, ratio=ratio)
-    print(f"tower scenario, {args.cycles} cycles (medians of {args.runs}): built-in {built:.2f} s + "
-          f"physics {physics:.2f} s = {built + physics:.2f} s; over rclpy {robot:.2f} s: "
-          f"ratio {ratio:.2f}")
+        here = physics_of(actions)
+        robot, on_robot, timings, agent_cpu, node_cpu = robot_run(args.cycles)
+        node = sum(own for _, own in timings)
+        overheads += [total - own for total, own in timings]
+        rows.append((built, here, node, robot))
+        cpus.append((agent_cpu, node_cpu))
+        print(f"  run {run + 1}: built-in {built:.2f} s (score {summary['score']}, towers "
+              f"{summary['towers']}); robot {robot:.2f} s (score {on_robot['score']}, towers "
+              f"{on_robot['towers']}, {len(timings)} skills); physics in the node {node:.2f} s, "
+              f"here {here:.2f} s; ratios {robot / (built + node):.2f}, {robot / (built + here):.2f}; "
+              f"CPU of the agent {agent_cpu:.2f} s, of the node {node_cpu:.2f} s", flush=True)
+    built, here, node, robot = (statistics.median(column) for column in zip(*rows))
+    ratio_node = statistics.median(r / (b + n) for b, _, n, r in rows)
+    ratio_here = statistics.median(r / (b + h) for b, h, _, r in rows)
+    out.update(built_in_s=built, physics_node_s=node, physics_here_s=here, robot_s=robot,
+               ratio_node=ratio_node, ratio_here=ratio_here,
+               skill_overhead_ms=1000 * statistics.median(overheads))
+    print(f"tower scenario, {args.cycles} cycles (medians of {args.runs}): over rclpy {robot:.2f} s; "
+          f"built-in {built:.2f} s + physics in the node {node:.2f} s: ratio {ratio_node:.2f}; "
+          f"+ physics here, without ROS, {here:.2f} s: ratio {ratio_here:.2f}")
+    agent_cpu, node_cpu = (statistics.median(column) for column in zip(*cpus))
+    out.update(agent_cpu_s=agent_cpu, node_cpu_s=node_cpu)
+    print(f"CPU over the scenario (start to stop, medians): the agent's process {agent_cpu:.2f} s, "
+          f"the node's {node_cpu:.2f} s")
+    print(f"skill goal -> result at the agent, minus the skill's own time: {ms(overheads)} "
+          f"(median of {len(overheads)} skills)")
     if args.json:
         print(json.dumps(out))
     return 0

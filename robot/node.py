@@ -79,6 +79,7 @@ class Job:
     cancel: bool = False
     cancelled: bool = False
     seen: object = None               # the ObjectsSeen of its end, for its result
+    seconds: float = 0.0              # wall time of its physics, for its result
     changed: threading.Condition = field(default_factory=threading.Condition)
 
     def update(self, **values) -> None:
@@ -160,7 +161,7 @@ def node_class():
                 goal_handle.succeed()
             else:
                 goal_handle.abort()
-            return Skill.Result(success=job.ok, reason=job.reason,
+            return Skill.Result(success=job.ok, reason=job.reason, seconds=job.seconds,
                                 **({"seen": job.seen} if job.seen is not None else {}))
 
         # -- the main loop's side: the simulation ---------------------------------------------
@@ -208,6 +209,7 @@ def node_class():
                 return
             self.job = job
             job.update(stage=f"{job.skill} {' '.join(job.args)}".strip())
+            started = time.perf_counter()
             try:
                 result = skills.run(job.skill, job.args)
             except Interrupted:
@@ -215,6 +217,7 @@ def node_class():
                 result = None
             finally:
                 self.job = None
+            job.seconds = time.perf_counter() - started
             job.seen = self.at_rest()                  # the view after the skill, before its end
             if result is None:
                 job.update(done=True, cancelled=True, reason="cancelled: the arms stopped where they were")

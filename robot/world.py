@@ -127,7 +127,8 @@ class Flight:
     index: int = 0
     goal: object = None               # the goal handle of the skill in progress
     result: object = None             # the future of its result
-    sent: float = 0.0
+    asked: float = 0.0                # when its goal was sent
+    sent: float = 0.0                 # when the robot took it
     stages: list = field(default_factory=list)
 
 
@@ -145,6 +146,7 @@ class RobotWorld:
         self.last_view = None
         self.last_stamp = (0, 0)                         # of the view in hand: older ones are late
         self._perceived = None                           # (view, rest) the state was made of
+        self.timings: list[tuple[float, float]] = []     # (goal -> result here, the skill's own) s
         self.flight: Flight | None = None
         self.state = frozenset(beliefs)
 
@@ -240,6 +242,7 @@ class RobotWorld:
         'done', 'waiting' (the cycle's wait is up), or why it failed."""
         if f.goal is None:
             name, args = f.skills[f.index]
+            f.asked = time.monotonic()
             sending = self.link.client.send_goal_async(
                 self.link.Skill.Goal(skill=name, args=list(args)),
                 feedback_callback=lambda m, f=f: self._feedback(f, m.feedback.stage))
@@ -263,8 +266,9 @@ class RobotWorld:
         """The result of the flight's current skill, into the inbox; the view it carries
         (what the robot saw at the skill's end, when it says) is the newest view."""
         result = f.result.result().result
+        self.timings.append((time.monotonic() - f.asked, result.seconds))
         self.inbox[RESULTS].append({"skill": f.skills[f.index][0], "success": result.success,
-                                    "reason": result.reason})
+                                    "reason": result.reason, "seconds": round(result.seconds, 4)})
         if result.seen.header.stamp.sec or result.seen.header.stamp.nanosec:
             self._take_view(result.seen)
         return result

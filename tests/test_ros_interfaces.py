@@ -62,6 +62,7 @@ def test_objects_seen_names_shapes_poses_and_what_each_hand_holds():
 def test_skill_action_goal_result_and_feedback():
     assert Skill.Goal.get_fields_and_field_types() == {"skill": "string", "args": "sequence<string>"}
     assert Skill.Result.get_fields_and_field_types() == {"success": "boolean", "reason": "string",
+                                                         "seconds": "double",
                                                          "seen": "midca_msgs/ObjectsSeen"}
     assert Skill.Feedback.get_fields_and_field_types() == {"stage": "string"}
 

@@ -30,7 +30,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--count", type=int, metavar="N",
                    help="echo: stop after N messages (default 1); hz: after N+1 (default: --seconds)")
     p.add_argument("--seconds", type=float, default=5.0,
-                   help="echo and hz stop after this many seconds (default 5)")
+                   help="echo and hz stop this many seconds after a publisher answers (default 5)")
     p.add_argument("--json", action="store_true", help="echo: one JSON object a line; "
                                                        "list and hz: their figures as JSON")
 
@@ -113,6 +113,7 @@ def subscribe(args, node, executor, on_message):
     publishes it within --wait seconds."""
     from rclpy.qos import qos_profile_sensor_data
     from midca.robot import ros
+    deadline = time.monotonic() + args.wait
     discover(node, executor, args.wait, done=lambda: bool(topics(node).get(args.topic)))
     found = topics(node)
     if args.topic not in found:
@@ -124,7 +125,14 @@ def subscribe(args, node, executor, on_message):
     except ValueError as e:
         raise MidcaError(str(e)) from None
     # Best effort matches every publisher, reliable or not, as `ros2 topic echo` does.
-    node.create_subscription(kind, args.topic, on_message, qos_profile_sensor_data)
+    heard = node.create_subscription(kind, args.topic, on_message, qos_profile_sensor_data)
+    # The topic may be known from the graph before a live publisher is matched (or only from
+    # a node gone since, until its lease ends): --seconds counts from the match.
+    while heard.get_publisher_count() == 0 and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    if heard.get_publisher_count() == 0:
+        raise MidcaError(f"{args.topic} is known on the ROS 2 network ({where()}) but no "
+                         f"publisher of it answered within {args.wait:g} s")
 
 
 def receive(args, executor, enough) -> None:
