@@ -41,6 +41,7 @@ class Plan:
     planner: str = ""
     seconds: float = 0.0
     stats: dict = field(default_factory=dict, compare=False)
+    decomposition: dict | None = field(default=None, compare=False)   # see htn.plan
     ok = True
 
     def __bool__(self) -> bool:
@@ -70,18 +71,25 @@ class Impasse:
 
 
 class Tasks(tuple):
-    """HTN tasks, told apart from a goal (a conjunction of atoms) by their type."""
+    """HTN tasks, told apart from a goal (a conjunction of atoms) by their type; `goal`, when
+    given, must hold at the end of their decomposition too (an HDDL problem's `:goal`)."""
+
+    def __new__(cls, tasks: Iterable[str] = (), goal: Iterable[str] = ()):
+        made = super().__new__(cls, tasks)
+        made.goal = tuple(goal)
+        return made
 
 
 def plan(domain: Domain, state: Iterable[str], goal_or_tasks: Iterable[str] | Tasks,
-         limits: Limits = Limits(), planner: str = "htn") -> Plan | Impasse:
-    """Plan for a goal (atoms, `not(Atom)` allowed) or for `Tasks`, from `state`."""
+         limits: Limits = Limits(), planner: str = "htn", decomposition: bool = False) -> Plan | Impasse:
+    """Plan for a goal (atoms, `not(Atom)` allowed) or for `Tasks`, from `state`; with
+    `decomposition`, an HTN plan says how its tasks were decomposed (`Plan.decomposition`)."""
     if planner not in PLANNERS:
         raise UnknownPlanner(f"unknown planner {planner!r}; known: {', '.join(PLANNERS)}")
     started = time.perf_counter()
     if planner == "htn":
         from midca.planners import htn
-        result = htn.plan(domain, state, goal_or_tasks, limits)
+        result = htn.plan(domain, state, goal_or_tasks, limits, decomposition=decomposition)
     else:
         if isinstance(goal_or_tasks, Tasks):
             return Impasse("the ASP planner plans for goals, not HTN tasks", "asp")
@@ -89,7 +97,7 @@ def plan(domain: Domain, state: Iterable[str], goal_or_tasks: Iterable[str] | Ta
         result = asp.plan(domain, state, tuple(goal_or_tasks), limits)
     seconds = time.perf_counter() - started
     if isinstance(result, Plan):
-        return Plan(result.actions, result.cost, planner, seconds, result.stats)
+        return Plan(result.actions, result.cost, planner, seconds, result.stats, result.decomposition)
     return Impasse(result.reason, planner, seconds, result.stats, result.timed_out)
 
 

@@ -1,9 +1,10 @@
 :- module(midca_htn,
           [ htn_plan/4                          % +Module, +Tasks, +Options, -Result
           ]).
-:- use_module(library(apply), [maplist/3]).
+:- use_module(library(aggregate), [aggregate_all/3]).
+:- use_module(library(apply), [maplist/3, exclude/3]).
 :- use_module(library(error), [must_be/2]).
-:- use_module(library(lists), [append/3]).
+:- use_module(library(lists), [append/3, member/2]).
 :- use_module(library(option), [option/3]).
 :- use_module(midca_pl(state), [change/3]).
 :- use_module(midca_pl(util), [term_text/2, text_term/2, in_worker/1, message_text/2]).
@@ -25,12 +26,28 @@ impasse that names the deepest task that could not be accomplished.
 %!  htn_plan(+Module, +Tasks, +Options, -Result) is det.
 %
 %   Plan for the list of Tasks (terms or texts) in Module's current state.
-%   Options are max_nodes(N) (default 1,000,000) and max_seconds(S)
-%   (default 60).  Result is a dict: status plan, with actions (texts) and
-%   cost, or status impasse with a reason (text) and timed_out (true when
-%   a limit of Options stopped the search, which says nothing of whether a
-%   plan exists); both with nodes, the number of search nodes.  Module's
-%   state is the plan's final state after.
+%   Options:
+%
+%     - max_nodes(N) (default 1,000,000) and max_seconds(S) (default 60);
+%     - goal(Literals): the state at the end must satisfy Literals (an HDDL
+%       problem's `:goal`); a decomposition that misses it is backtracked over;
+%     - follow(Actions): only decompositions whose actions are exactly
+%       Actions (texts), in order: is a given plan a decomposition of Tasks?
+%     - decomposition(true): Result also has `roots`, the ids of Tasks, and
+%       `steps`, one dict per task in the order it was done: an action
+%       (`id`, `action`) or a method application (`id`, `task`, `method`,
+%       `children`, the ids of its subtasks), for IPC 2020's plan format.
+%
+%   Result is a dict: status plan, with actions (texts) and cost, or status
+%   impasse with a reason (text) and timed_out (true when a limit of
+%   Options stopped the search, which says nothing of whether a plan
+%   exists); both with nodes, the number of search nodes.  Module's state
+%   is the plan's final state after.
+%
+%   A compound task met again in the same state, before any action was
+%   applied since it was first decomposed, is not decomposed again: it is a
+%   loop (as a left-recursive method makes, `get_to(L) -> get_to(L2),
+%   drive(L2, L)`), which could only repeat itself.
 
 htn_plan(M, Tasks, Options, Result) :-
     must_be(list, Tasks),
@@ -40,13 +57,24 @@ htn_plan(M, Tasks, Options, Result) :-
 plan(M, Tasks0, Options, Result) :-
     option(max_nodes(MaxNodes), Options, 1000000),
     option(max_seconds(MaxSeconds), Options, 60),
+    option(goal(Goal0), Options, []),
+    option(follow(Follow0), Options, free),
+    option(decomposition(Decompose), Options, false),
     get_time(T0),
     Deadline is T0 + MaxSeconds,
-    Search = search(0, MaxNodes, Deadline, none),
+    Search = search(0, MaxNodes, Deadline, none, 0, Goal),
     catch(( maplist(text_term, Tasks0, Tasks),      % tasks come from Python as text
-            (   seek(Tasks, M, Search, 0, Plan, 0, Cost)
-            ->  maplist(term_text, Plan, Texts),
-                Result0 = _{status:plan, actions:Texts, cost:Cost}
+            maplist(text_term, Goal0, Goal),
+            numbered(Tasks, Search, Agenda, Roots),
+            (   Follow0 == free
+            ->  Follow = free
+            ;   maplist(text_term, Follow0, Actions),
+                room_for(follow(Actions, 0), M, Tasks, Follow, Search, 0)
+            ->  true
+            ;   Follow = follow([], 1)                  % more tasks than actions: nothing fits
+            ),
+            (   seek(Agenda, M, Search, 0, [], Follow, Steps, 0, Cost)
+            ->  plan_result(Steps, Roots, Cost, Decompose, Result0)
             ;   arg(4, Search, Failure),
                 failure_text(Failure, Reason),
                 Result0 = _{status:impasse, reason:Reason, timed_out:false}
@@ -55,6 +83,21 @@ plan(M, Tasks0, Options, Result) :-
           error_result(Error, Result0)),
     arg(1, Search, Nodes),
     Result = Result0.put(nodes, Nodes).
+
+plan_result(Steps, Roots, Cost, Decompose, Result) :-
+    findall(Text, ( member(a(_, A), Steps), term_text(A, Text) ), Texts),
+    Result0 = _{status:plan, actions:Texts, cost:Cost},
+    (   Decompose == true
+    ->  maplist(step_dict, Steps, Dicts),
+        Result = Result0.put(_{roots:Roots, steps:Dicts})
+    ;   Result = Result0
+    ).
+
+step_dict(a(Id, A), _{id:Id, action:Text}) :-
+    term_text(A, Text).
+step_dict(m(Id, T, Name, Children), _{id:Id, task:Text, method:NameText, children:Children}) :-
+    term_text(T, Text),
+    term_text(Name, NameText).
 
 error_result(Error, _{status:impasse, reason:Reason, timed_out:Limit}) :-
     error_reason(Error, Reason),
@@ -73,30 +116,101 @@ error_reason(Error, Reason) :-
     message_text(Error, Text),
     format(string(Reason), "a precondition raised an error: ~w", [Text]).
 
+%   numbered(+Tasks, +Search, -Agenda, -Ids): each task as t(Id, Task), with
+%   an id no other task of the search has.
 
-%   seek(+Tasks, +M, +Search, +Depth, -Plan, +Cost0, -Cost)
+numbered([], _, [], []).
+numbered([T|Ts], Search, [t(Id, T)|Agenda], [Id|Ids]) :-
+    arg(5, Search, Id),
+    Next is Id + 1,
+    nb_setarg(5, Search, Next),
+    numbered(Ts, Search, Agenda, Ids).
 
-seek([], _, _, _, [], Cost, Cost).
-seek([T|Ts], M, Search, Depth, Plan, C0, C) :-
+%   seek(+Agenda, +M, +Search, +Depth, +Seen, +Follow, -Steps, +Cost0, -Cost)
+%
+%   Depth counts the actions applied.  Follow is `free` (planning) or
+%   follow(Actions, Pending): the actions still to match and how many
+%   primitive tasks the agenda holds.  Seen holds, when planning, the compound
+%   tasks decomposed since the last action (all in the state of now).
+%
+%   When following a plan no loop is cut, since a valid decomposition may go
+%   round one before its first action; instead, as every primitive task of
+%   the agenda takes one of the actions, an agenda with more of them than
+%   actions are left is a dead end.  That bounds a left recursion by the
+%   plan's length.
+
+seek([], M, Search, Depth, _, Follow, [], Cost, Cost) :-
+    (   Follow == free -> true
+    ;   Follow = follow([], _) -> true
+    ;   Follow = follow([Next|_], _), failed(Search, Depth, follow_longer(Next)), fail
+    ),
+    arg(6, Search, Goal),
+    (   unmet(M, Goal, []) -> true
+    ;   unmet(M, Goal, Unmet), failed(Search, Depth, goal(Unmet)), fail
+    ).
+seek([t(Id, T)|Ts], M, Search, Depth, Seen, Follow, Steps, C0, C) :-
     tick(Search),
-    (   \+ \+ clause(M:'$op'(T, _, _), _)      % T is primitive
-    ->  (   M:'$op'(T, Del, Add)
-        ->  change(M, Del, Add),
-            action_cost(M, T, AC),
-            C1 is C0 + AC,
-            Plan = [T|Plan1],
-            D1 is Depth + 1,
-            seek(Ts, M, Search, D1, Plan1, C1, C)
-        ;   failed(Search, Depth, precondition(T)),
+    (   primitive(M, T)
+    ->  (   next_action(Follow, T, Follow1)
+        ->  (   M:'$op'(T, Del, Add)
+            ->  change(M, Del, Add),
+                action_cost(M, T, AC),
+                C1 is C0 + AC,
+                Steps = [a(Id, T)|Steps1],
+                D1 is Depth + 1,
+                seek(Ts, M, Search, D1, [], Follow1, Steps1, C1, C)
+            ;   failed(Search, Depth, precondition(T)),
+                fail
+            )
+        ;   failed(Search, Depth, follow(T, Follow)),
             fail
         )
-    ;   (   M:'$method'(T, _Name, Subtasks)
-        *-> append(Subtasks, Ts, Ts1),
-            seek(Ts1, M, Search, Depth, Plan, C0, C)
+    ;   Follow == free, memberchk_eq(T, Seen)
+    ->  failed(Search, Depth, loop(T)),
+        fail
+    ;   (   M:'$method'(T, Name, Subtasks)
+        *-> numbered(Subtasks, Search, Agenda, Ids),
+            append(Agenda, Ts, Ts1),
+            Steps = [m(Id, T, Name, Ids)|Steps1],
+            room_for(Follow, M, Subtasks, Follow1, Search, Depth),
+            seek(Ts1, M, Search, Depth, [T|Seen], Follow1, Steps1, C0, C)
         ;   failed(Search, Depth, no_method(T, M)),
             fail
         )
     ).
+
+primitive(M, T) :-
+    \+ \+ clause(M:'$op'(T, _, _), _).
+
+%   room_for(+Follow0, +M, +Subtasks, -Follow): the agenda, with Subtasks
+%   added, still has no more primitive tasks than actions left to follow.
+
+room_for(free, _, _, free, _, _).
+room_for(follow(As, P0), M, Subtasks, follow(As, P), Search, Depth) :-
+    aggregate_all(count, ( member(S, Subtasks), primitive(M, S) ), N),
+    P is P0 + N,
+    length(As, Left),
+    (   P =< Left
+    ->  true
+    ;   Total is Depth + Left,
+        failed(Search, Depth, too_short(Total)),
+        fail
+    ).
+
+next_action(free, _, free).
+next_action(follow([A|As], P0), A, follow(As, P)) :-
+    P is P0 - 1.
+
+memberchk_eq(X, [Y|Ys]) :-
+    (   X == Y -> true ; memberchk_eq(X, Ys) ).
+
+%   unmet(+M, +Goal, -Unmet): the literals of Goal that do not hold now.
+
+unmet(M, Goal, Unmet) :-
+    exclude(holds(M), Goal, Unmet).
+
+holds(M, not(A)) :- !, \+ M:A.
+holds(M, A) :- M:A, !.
 
 action_cost(M, A, C) :-
     (   current_predicate(M:cost/2), M:cost(A, C0), number(C0) -> C = C0 ; C = 1 ).
@@ -131,6 +245,30 @@ failed(Search, Depth, Why) :-
     ).
 
 failure_text(none, "no plan exists for the tasks").
+failure_text(failure(Depth, goal(Unmet)), Reason) :-
+    maplist(term_text, Unmet, Texts),
+    atomic_list_concat(Texts, ', ', Text),
+    format(string(Reason), "every decomposition tried ends with the goal unmet (after ~w actions: ~w)",
+           [Depth, Text]).
+failure_text(failure(Depth, loop(T)), Reason) :-
+    term_text(T, TT),
+    format(string(Reason), "task ~w only leads back to itself after ~w actions (a loop, not decomposed again)",
+           [TT, Depth]).
+failure_text(failure(Depth, follow(T, Follow)), Reason) :-
+    term_text(T, TT),
+    (   Follow = follow([], _)
+    ->  format(string(Reason), "every decomposition needs more actions than the plan's ~w (next: ~w)", [Depth, TT])
+    ;   Follow = follow([A|_], _), term_text(A, AT),
+        Step is Depth + 1,
+        format(string(Reason), "step ~w, ~w, is no decomposition's next action (one would do ~w)", [Step, AT, TT])
+    ).
+failure_text(failure(_, too_short(N)), Reason) :-
+    format(string(Reason), "every decomposition needs more actions than the plan's ~w", [N]).
+failure_text(failure(Depth, follow_longer(A)), Reason) :-
+    term_text(A, AT),
+    Step is Depth + 1,
+    format(string(Reason), "the tasks are done after ~w actions, but the plan goes on with step ~w, ~w",
+           [Depth, Step, AT]).
 failure_text(failure(Depth, precondition(T)), Reason) :-
     term_text(T, TT),
     format(string(Reason), "operator ~w is not applicable after ~w actions", [TT, Depth]).

@@ -8,16 +8,26 @@ from midca.logic.domain import Domain
 from midca.planners import Impasse, Limits, Plan, Tasks
 
 
-def plan(domain: Domain, state: Iterable[str], goal_or_tasks, limits: Limits) -> Plan | Impasse:
-    """Decompose `Tasks`, or the task achieve(Goal) for a goal, in `state`."""
+def plan(domain: Domain, state: Iterable[str], goal_or_tasks, limits: Limits,
+         decomposition: bool = False, follow: Iterable[str] | None = None) -> Plan | Impasse:
+    """Decompose `Tasks` (and reach their goal, if they have one), or the task achieve(Goal)
+    for a goal, in `state`.  With `decomposition`, the plan's `decomposition` is a dict with
+    `roots` (the ids of the tasks) and `steps` (in the order they were done, an action
+    `{id, action}` or a method application `{id, task, method, children}`).  With `follow`,
+    only a decomposition whose actions are exactly those is a plan."""
     tasks = isinstance(goal_or_tasks, Tasks)
-    goal = () if tasks else tuple(goal_or_tasks)
+    goal = goal_or_tasks.goal if tasks else tuple(goal_or_tasks)
     domain.set_state(state, goal)
-    query = ("htn_plan(M, Ts, [max_nodes(N), max_seconds(S)], R)" if tasks else
-             "maplist(term_string, _G, Gs), htn_plan(M, [achieve(_G)], [max_nodes(N), max_seconds(S)], R)")
-    r = prolog.once(query, M=domain.module, Ts=list(goal_or_tasks), Gs=list(goal),
-                    N=limits.max_nodes, S=limits.max_seconds)["R"]
+    options = [f"max_nodes({int(limits.max_nodes)})", f"max_seconds({float(limits.max_seconds)!r})"]
+    if decomposition:
+        options.append("decomposition(true)")
+    query = ("maplist(term_string, _Os, Os), "
+             + ("htn_plan(M, Ts, [goal(Gs), follow(F)|_Os], R)" if tasks else
+                "maplist(term_string, _G, Gs), htn_plan(M, [achieve(_G)], [follow(F)|_Os], R)"))
+    r = prolog.once(query, M=domain.module, Ts=list(goal_or_tasks), Gs=list(goal), Os=options,
+                    F="free" if follow is None else list(follow))["R"]
     stats = {"nodes": r["nodes"]}
     if r["status"] == "plan":
-        return Plan(tuple(r["actions"]), r["cost"], stats=stats)
+        tree = {"roots": list(r["roots"]), "steps": [dict(s) for s in r["steps"]]} if decomposition else None
+        return Plan(tuple(r["actions"]), r["cost"], stats=stats, decomposition=tree)
     return Impasse(r["reason"], stats=stats, timed_out=r.get("timed_out") == "true")

@@ -110,6 +110,7 @@ LOOPING = """
 operator(noop, [], [], []).
 method(forever, [], [noop, forever]).
 method(deep, [], [deep]).
+method(deeper(N), [N1 is N + 1], [deeper(N1)]).
 method(stuck(X), [ontable(X)], [pickup(X)]).
 """
 
@@ -129,9 +130,15 @@ def test_node_limit_stops_a_method_that_never_ends(looping):
 
 def test_time_limit_stops_a_method_that_never_ends(looping):
     started = time.monotonic()
-    result = plan(looping, ["handempty"], Tasks(["deep"]), Limits(max_seconds=0.3, max_nodes=10**9))
+    result = plan(looping, ["handempty"], Tasks(["deeper(0)"]), Limits(max_seconds=0.3, max_nodes=10**9))
     assert isinstance(result, Impasse) and result.reason.startswith("search limit reached: wall time")
     assert time.monotonic() - started < 3
+
+
+def test_a_task_that_leads_back_to_itself_in_the_same_state_is_a_loop_not_a_hang(looping):
+    result = plan(looping, ["handempty"], Tasks(["deep"]), Limits(max_seconds=600, max_nodes=10**9))
+    assert isinstance(result, Impasse) and not result.timed_out
+    assert result.reason == "task deep only leads back to itself after 0 actions (a loop, not decomposed again)"
 
 
 def test_no_applicable_method_names_the_task(looping):
@@ -210,3 +217,81 @@ def test_asp_plans_for_negated_goals(blocksworld):
     result = plan(blocksworld, p.init, ["not(on(c,a))", "not(holding(c))"], planner="asp")
     assert list(result.actions) == ["unstack(c,a)", "putdown(c)"]
     checked(blocksworld, p.init, ["not(on(c,a))", "not(holding(c))"], result)
+
+
+# A ring of places with Transport's left-recursive way of getting somewhere: to get to L,
+# get to a neighbour of L first, then drive.  Depth-first, the recursion would go round the
+# ring for ever; the planner cuts a task that comes back in the same state.
+RING = """
+type(place).
+predicate(road(place, place)).
+predicate(at(place)).
+predicate(visited(place)).
+
+operator(drive(A, B), [at(A), road(A, B)], [at(A)], [at(B), visited(B)]).
+
+method(get_to(L), arrived, [at(L)], []).
+method(get_to(L), via, [road(M, L)], [get_to(M), drive(M, L)]).
+"""
+RING_STATE = ["place(a)", "place(b)", "place(c)", "place(d)", "at(a)",
+              *(f"road({x},{y})" for x, y in ["ab", "ba", "bc", "cb", "cd", "dc", "da", "ad"])]
+
+
+@pytest.fixture
+def ring(tmp_path):
+    (tmp_path / "ring").mkdir()
+    (tmp_path / "ring" / "domain.pl").write_text(RING)
+    return Domain.load(tmp_path / "ring")
+
+
+def test_a_left_recursive_method_plans_without_an_endless_descent(ring):
+    result = plan(ring, RING_STATE, Tasks(["get_to(c)"]), Limits(max_seconds=600, max_nodes=10**9))
+    assert isinstance(result, Plan), result.reason
+    check = validate(ring, RING_STATE, result.actions, ["at(c)"])
+    assert check.ok, check.reason
+
+
+def test_a_decomposition_that_misses_the_goal_is_backtracked_over(ring):
+    # Both ways round the ring reach c; only the one through d visits d.
+    result = plan(ring, RING_STATE, Tasks(["get_to(c)"], goal=["visited(d)"]))
+    assert isinstance(result, Plan), result.reason
+    assert validate(ring, RING_STATE, result.actions, ["at(c)", "visited(d)"]).ok
+    unreachable = plan(ring, RING_STATE, Tasks(["get_to(a)"], goal=["visited(b)"]))
+    assert isinstance(unreachable, Impasse)       # at(a) already: the only decomposition is empty
+    assert unreachable.reason.startswith("every decomposition tried ends with the goal unmet")
+    assert "visited(b)" in unreachable.reason
+
+
+def test_the_decomposition_of_a_plan_is_a_tree_whose_leaves_are_the_plan(ring):
+    result = plan(ring, RING_STATE, Tasks(["get_to(c)", "get_to(a)"]), decomposition=True)
+    assert isinstance(result, Plan), result.reason
+    tree = result.decomposition
+    steps = {s["id"]: s for s in tree["steps"]}
+    assert len(steps) == len(tree["steps"]) and len(tree["roots"]) == 2
+    assert [steps[i]["task"] for i in tree["roots"]] == ["get_to(c)", "get_to(a)"]
+
+    def leaves(i):
+        s = steps[i]
+        return [s["action"]] if "action" in s else [a for c in s["children"] for a in leaves(c)]
+    assert [a for r in tree["roots"] for a in leaves(r)] == list(result.actions)
+    assert [s["action"] for s in tree["steps"] if "action" in s] == list(result.actions)
+    assert {s["method"] for s in tree["steps"] if "method" in s} <= {"arrived", "via"}
+    reached = {c for s in tree["steps"] for c in s.get("children", [])} | set(tree["roots"])
+    assert reached == set(steps)                  # every step is a root's or a method's child
+
+
+def test_following_a_plan_says_whether_it_is_a_decomposition_of_the_tasks(ring):
+    from midca.planners import htn
+    follow = lambda actions: htn.plan(ring, RING_STATE, Tasks(["get_to(c)"]), Limits(), follow=actions)
+    found = plan(ring, RING_STATE, Tasks(["get_to(c)"]))
+    assert isinstance(follow(found.actions), Plan)
+    # Round the ring and back: a decomposition that goes through get_to(c) again before its
+    # first action, which planning cuts as a loop and following must not.
+    detour = ["drive(a,b)", "drive(b,c)", "drive(c,d)", "drive(d,c)"]
+    assert isinstance(follow(detour), Plan)
+    # Executable, but it ends in a: no decomposition of get_to(c) does that.
+    there_and_back = ["drive(a,b)", "drive(b,a)"]
+    assert validate(ring, RING_STATE, there_and_back).ok
+    refused = follow(there_and_back)
+    assert isinstance(refused, Impasse) and not refused.timed_out
+    assert refused.reason.startswith(("step ", "every decomposition", "the tasks are done")), refused.reason
