@@ -16,12 +16,14 @@ import os
 import sys
 
 from midca import __version__
-from midca.cli import check, console, doctor, experiment, explain, gen, learn, plan, robot, ros, run, trace
+from midca.cli import (check, console, doctor, experiment, explain, gen, learn, plan, robot, ros, run,
+                       trace, validate)
 from midca.errors import KbError, MidcaError
 from midca.logic.prolog import PrologUnavailable
 
 VERBS = {m.__name__.rpartition(".")[2]: m
-         for m in (run, console, trace, robot, ros, experiment, plan, check, explain, learn, gen, doctor)}
+         for m in (run, console, trace, robot, ros, experiment, plan, validate, check, explain, learn, gen,
+                   doctor)}
 
 
 def examples(*lines: str) -> str:

@@ -1,4 +1,8 @@
-"""`midca plan DOMAIN PROBLEM`: a plan for a problem file, checked by simulating it."""
+"""`midca plan DOMAIN PROBLEM`: a plan for a problem file, checked by simulating it.
+
+DOMAIN and PROBLEM are midca's own (a domain folder or name, a problem file) or HDDL/PDDL
+files, which are translated first (`midca.lang`); a plan is then printed in the source's
+names."""
 from __future__ import annotations
 
 import argparse
@@ -7,55 +11,88 @@ from pathlib import Path
 
 from midca.errors import KbError, UsageError
 
-HELP = "plan for a problem file's goal or tasks, and check the plan by simulating it"
+HELP = "plan for a problem's goal or tasks (midca's files, HDDL or PDDL), and check the plan by simulating it"
 EXAMPLES = ["midca plan blocksworld kb/domains/blocksworld/problems/sussman.pl",
-            "midca plan gridworld kb/domains/gridworld/problems/start.pl --planner asp --json"]
+            "midca plan gridworld kb/domains/gridworld/problems/start.pl --planner asp --json",
+            "midca plan domain.hddl p01.hddl --format ipc",
+            "midca plan domain.pddl problem.pddl"]
+FORMATS = ("text", "json", "ipc")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("domain", help="a domain name under kb/domains/ or a folder")
-    p.add_argument("problem", help="a problem file: init/1 and goal/1 or tasks/1")
-    p.add_argument("--planner", choices=["htn", "asp"], default="htn", help="default: htn")
+    p.add_argument("domain", help="a domain name under kb/domains/, a folder, or an HDDL/PDDL domain file")
+    p.add_argument("problem", help="a problem file: midca's (init/1 and goal/1 or tasks/1), HDDL or PDDL")
+    p.add_argument("--planner", choices=["htn", "asp"],
+                   help="default: htn, or asp for a PDDL domain (it has no methods)")
     p.add_argument("--max-seconds", type=float, default=60.0, help="wall-time limit (default 60)")
     p.add_argument("--max-nodes", type=int, default=2_000_000, help="HTN search-node limit")
     p.add_argument("--max-horizon", type=int, default=40, help="ASP plan-length limit (default 40)")
-    p.add_argument("--json", action="store_true", help="print JSON for programs")
+    p.add_argument("--format", choices=FORMATS, default="text",
+                   help="text (default), json (for programs), or ipc: IPC 2020's plan format with "
+                        "the decomposition, for the competition's verifier")
+    p.add_argument("--json", action="store_true", help="the same as --format json")
+
+
+def open_problem(domain_arg: str, problem_arg: str):
+    """(Domain, Problem, names, language) for a midca domain and problem file, or for HDDL or
+    PDDL files translated on the way (`names` maps the source's names to midca's)."""
+    from midca.logic.domain import Domain, Problem
+    from midca.planners.ipc import SAME
+    if not Path(problem_arg).is_file():
+        raise UsageError(f"no such problem file: {problem_arg}")
+    domain_path = Path(domain_arg)
+    if domain_path.is_file():
+        from midca import lang
+        if not lang.is_source(domain_path):
+            raise UsageError(f"{domain_arg}: a domain is a folder, a name under kb/domains/, "
+                             "or an HDDL/PDDL file (.hddl, .pddl)")
+        domain, problem, names = lang.load(domain_path, problem_arg)
+        return domain, problem, names, "pddl" if domain_path.suffix.lower() == ".pddl" else "hddl"
+    domain = Domain.load(domain_arg)
+    return domain, Problem.load(problem_arg), SAME, "midca"
 
 
 def run(args: argparse.Namespace) -> int:
-    from midca.logic.domain import Domain, Problem
-    from midca.planners import Limits, Plan, Tasks, plan, validate
-    domain = Domain.load(args.domain)
-    if not Path(args.problem).is_file():
-        raise UsageError(f"no such problem file: {args.problem}")
-    problem = Problem.load(args.problem)
+    from midca.planners import Limits, Plan, Tasks, ipc, plan, validate
+    if args.json:
+        args.format = "json"
+    if not (args.max_seconds > 0) or args.max_nodes < 1 or args.max_horizon < 0:
+        raise UsageError("--max-seconds and --max-nodes must be above 0, --max-horizon 0 or more")
+    domain, problem, names, language = open_problem(args.domain, args.problem)
     if not problem.goal and not problem.tasks:
-        raise KbError(f"{args.problem}: the problem has neither goal/1 nor tasks/1")
-    target = Tasks(problem.tasks) if problem.tasks else problem.goal
+        raise KbError(f"{args.problem}: the problem has neither a goal nor tasks")
+    planner = args.planner or ("asp" if language == "pddl" else "htn")
+    target = Tasks(problem.tasks, goal=problem.goal) if problem.tasks else problem.goal
     limits = Limits(args.max_seconds, args.max_nodes, args.max_horizon)
-    result = plan(domain, problem.init, target, limits, planner=args.planner)
+    result = plan(domain, problem.init, target, limits, planner=planner, decomposition=args.format == "ipc")
     found = isinstance(result, Plan)
     valid = validate(domain, problem.init, result.actions, problem.goal) if found else None
-    if args.json:
+    shown = [ipc.source_text(a, names) for a in result.actions] if found else []
+    if args.format == "json":
         out = {"status": "plan" if found else "impasse",
-               "plan": list(result.actions) if found else None,
+               "plan": shown if found else None,
                "reason": None if found else result.reason,
-               "seconds": round(result.seconds, 6), "planner": args.planner}
+               "seconds": round(result.seconds, 6), "planner": planner}
         if found:
             out.update(cost=result.cost, valid=valid.ok)
         print(json.dumps(out))
+    elif args.format == "ipc":
+        if found:
+            print(ipc.write(result.actions, result.decomposition, names), end="")
+        else:
+            print(f"; impasse ({planner} planner, {result.seconds:.3f} s): {result.reason}")
     elif found:
         print(f"{domain.name}: "
               + (f"tasks {', '.join(problem.tasks)}" if problem.tasks else f"goal {', '.join(problem.goal)}"))
-        for i, a in enumerate(result.actions, 1):
+        for i, a in enumerate(shown, 1):
             print(f"{i:4d}  {a}")
-        if valid.ok:
+        if valid.ok and language == "midca":
             _draw(domain, problem.init, valid.transition.state)
         check = "checked by simulation" if valid.ok else f"INVALID: {valid.reason}"
-        print(f"{len(result)} actions, cost {result.cost:g}, {args.planner} planner, "
+        print(f"{len(result)} actions, cost {result.cost:g}, {planner} planner, "
               f"{result.seconds:.3f} s; {check}")
     else:
-        print(f"impasse ({args.planner} planner, {result.seconds:.3f} s): {result.reason}")
+        print(f"impasse ({planner} planner, {result.seconds:.3f} s): {result.reason}")
     return 0 if found and valid.ok else 1
 
 
