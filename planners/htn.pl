@@ -2,6 +2,7 @@
           [ htn_plan/4                          % +Module, +Tasks, +Options, -Result
           ]).
 :- use_module(library(aggregate), [aggregate_all/3]).
+:- use_module(library(assoc), [get_assoc/3, list_to_assoc/2]).
 :- use_module(library(apply), [maplist/3, exclude/3]).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [append/3, member/2]).
@@ -33,6 +34,10 @@ impasse that names the deepest task that could not be accomplished.
 %       problem's `:goal`); a decomposition that misses it is backtracked over;
 %     - follow(Actions): only decompositions whose actions are exactly
 %       Actions (texts), in order: is a given plan a decomposition of Tasks?
+%     - tree(Roots, Steps): with follow/1, check this decomposition of the
+%       plan (IPC 2020's, read by planners/ipc.py): Roots are the ids of
+%       Tasks, Steps lists [Id, a, Action] and [Id, m, Task, Method, Children];
+%       each task must be done as its step says;
 %     - decomposition(true): Result also has `roots`, the ids of Tasks, and
 %       `steps`, one dict per task in the order it was done: an action
 %       (`id`, `action`) or a method application (`id`, `task`, `method`,
@@ -60,12 +65,14 @@ plan(M, Tasks0, Options, Result) :-
     option(goal(Goal0), Options, []),
     option(follow(Follow0), Options, free),
     option(decomposition(Decompose), Options, false),
+    option(tree(TreeRoots, TreeSteps), Options, none),
     get_time(T0),
     Deadline is T0 + MaxSeconds,
-    Search = search(0, MaxNodes, Deadline, none, 0, Goal),
+    Search = search(0, MaxNodes, Deadline, none, 0, Goal, Tree),
     catch(( maplist(text_term, Tasks0, Tasks),      % tasks come from Python as text
             maplist(text_term, Goal0, Goal),
-            numbered(Tasks, Search, Agenda, Roots),
+            given_tree(TreeRoots, TreeSteps, Tree),
+            subtasks(Search, root, Tasks, Agenda, Roots),
             (   Follow0 == free
             ->  Follow = free
             ;   maplist(text_term, Follow0, Actions),
@@ -116,6 +123,73 @@ error_reason(Error, Reason) :-
     message_text(Error, Text),
     format(string(Reason), "a precondition raised an error: ~w", [Text]).
 
+%   subtasks(+Search, +Parent, +Tasks, -Agenda, -Ids): each task as t(Id,
+%   Task), with an id no other task of the search has, or, checking a given
+%   tree, the ids the tree gives Parent's children (root: the roots').
+
+subtasks(Search, Parent, Tasks, Agenda, Ids) :-
+    arg(7, Search, Tree),
+    (   Tree == none
+    ->  numbered(Tasks, Search, Agenda, Ids)
+    ;   Tree = tree(Roots, Steps),
+        (   Parent == root -> Ids = Roots ; get_assoc(Parent, Steps, m(_, _, Ids)) ),
+        (   length(Tasks, N), length(Ids, N)
+        ->  pairs_agenda(Ids, Tasks, Agenda)
+        ;   length(Tasks, N), length(Ids, K),
+            failed(Search, 0, tree_children(Parent, N, K)),
+            fail
+        )
+    ).
+
+pairs_agenda([], [], []).
+pairs_agenda([Id|Ids], [T|Ts], [t(Id, T)|Agenda]) :-
+    pairs_agenda(Ids, Ts, Agenda).
+
+%   given_tree(+Roots, +Steps, -Tree): none, or tree(Roots, Assoc) of the
+%   steps by id: a(Action) or m(Task, Method, Children), as terms.
+
+given_tree(none, _, none) :- !.
+given_tree(Roots, Steps, tree(Roots, Assoc)) :-
+    maplist(given_pair, Steps, Pairs),
+    list_to_assoc(Pairs, Assoc).
+
+given_pair([Id, a, Text], Id-a(A)) :- !,
+    text_term(Text, A).
+given_pair([Id, m, TaskText, MethodText, Children], Id-m(T, Method, Children)) :-
+    text_term(TaskText, T),
+    text_term(MethodText, Method).
+
+%   given_step(+Search, +Id, ?Task, -Method): with a given tree, Task is what
+%   the tree's step Id decomposes, by Method; without one, true.
+
+given_step(Search, Id, T, Method) :-
+    arg(7, Search, Tree),
+    (   Tree == none
+    ->  true
+    ;   Tree = tree(_, Steps),
+        (   get_assoc(Id, Steps, m(T0, Method0, _))
+        ->  (   T = T0, Method = Method0
+            ->  true
+            ;   failed(Search, 0, tree_task(Id, T, T0)), fail
+            )
+        ;   failed(Search, 0, tree_missing(Id, T)), fail
+        )
+    ).
+
+%   given_action(+Search, +Id, ?Action): with a given tree, its step Id is
+%   Action; without one, true.
+
+given_action(Search, Id, A) :-
+    arg(7, Search, Tree),
+    (   Tree == none
+    ->  true
+    ;   Tree = tree(_, Steps),
+        (   get_assoc(Id, Steps, a(A0)), A = A0
+        ->  true
+        ;   failed(Search, 0, tree_missing(Id, A)), fail
+        )
+    ).
+
 %   numbered(+Tasks, +Search, -Agenda, -Ids): each task as t(Id, Task), with
 %   an id no other task of the search has.
 
@@ -151,7 +225,7 @@ seek([], M, Search, Depth, _, Follow, [], Cost, Cost) :-
 seek([t(Id, T)|Ts], M, Search, Depth, Seen, Follow, Steps, C0, C) :-
     tick(Search),
     (   primitive(M, T)
-    ->  (   next_action(Follow, T, Follow1)
+    ->  (   given_action(Search, Id, T), next_action(Follow, T, Follow1)
         ->  (   M:'$op'(T, Del, Add)
             ->  change(M, Del, Add),
                 action_cost(M, T, AC),
@@ -168,8 +242,9 @@ seek([t(Id, T)|Ts], M, Search, Depth, Seen, Follow, Steps, C0, C) :-
     ;   Follow == free, memberchk_eq(T, Seen)
     ->  failed(Search, Depth, loop(T)),
         fail
-    ;   (   M:'$method'(T, Name, Subtasks)
-        *-> numbered(Subtasks, Search, Agenda, Ids),
+    ;   (   given_step(Search, Id, T, Name),
+            M:'$method'(T, Name, Subtasks)
+        *-> subtasks(Search, Id, Subtasks, Agenda, Ids),
             append(Agenda, Ts, Ts1),
             Steps = [m(Id, T, Name, Ids)|Steps1],
             room_for(Follow, M, Subtasks, Follow1, Search, Depth),
@@ -262,6 +337,16 @@ failure_text(failure(Depth, follow(T, Follow)), Reason) :-
         Step is Depth + 1,
         format(string(Reason), "step ~w, ~w, is no decomposition's next action (one would do ~w)", [Step, AT, TT])
     ).
+failure_text(failure(_, tree_children(Parent, N, K)), Reason) :-
+    format(string(Reason), "the decomposition gives step ~w ~w children where its method has ~w subtasks",
+           [Parent, K, N]).
+failure_text(failure(_, tree_task(Id, T, T0)), Reason) :-
+    term_text(T, TT), term_text(T0, TT0),
+    format(string(Reason), "the decomposition's step ~w decomposes ~w where the task there is ~w",
+           [Id, TT0, TT]).
+failure_text(failure(_, tree_missing(Id, T)), Reason) :-
+    term_text(T, TT),
+    format(string(Reason), "the decomposition has no step ~w (for task ~w)", [Id, TT]).
 failure_text(failure(_, too_short(N)), Reason) :-
     format(string(Reason), "every decomposition needs more actions than the plan's ~w", [N]).
 failure_text(failure(Depth, follow_longer(A)), Reason) :-

@@ -9,25 +9,30 @@ from midca.planners import Impasse, Limits, Plan, Tasks
 
 
 def plan(domain: Domain, state: Iterable[str], goal_or_tasks, limits: Limits,
-         decomposition: bool = False, follow: Iterable[str] | None = None) -> Plan | Impasse:
+         decomposition: bool = False, follow: Iterable[str] | None = None,
+         tree: dict | None = None) -> Plan | Impasse:
     """Decompose `Tasks` (and reach their goal, if they have one), or the task achieve(Goal)
     for a goal, in `state`.  With `decomposition`, the plan's `decomposition` is a dict with
     `roots` (the ids of the tasks) and `steps` (in the order they were done, an action
     `{id, action}` or a method application `{id, task, method, children}`).  With `follow`,
-    only a decomposition whose actions are exactly those is a plan."""
+    only a decomposition whose actions are exactly those is a plan; with `tree` too (a
+    decomposition as `decomposition` gives it), only that decomposition."""
     tasks = isinstance(goal_or_tasks, Tasks)
     goal = goal_or_tasks.goal if tasks else tuple(goal_or_tasks)
     domain.set_state(state, goal)
     options = [f"max_nodes({int(limits.max_nodes)})", f"max_seconds({float(limits.max_seconds)!r})"]
     if decomposition:
         options.append("decomposition(true)")
+    given = ("none", []) if tree is None else (
+        tree["roots"], [[s["id"], "a", s["action"]] if "action" in s else
+                        [s["id"], "m", s["task"], s["method"], s["children"]] for s in tree["steps"]])
     query = ("maplist(term_string, _Os, Os), "
-             + ("htn_plan(M, Ts, [goal(Gs), follow(F)|_Os], R)" if tasks else
+             + ("htn_plan(M, Ts, [goal(Gs), follow(F), tree(Rs, Ss)|_Os], R)" if tasks else
                 "maplist(term_string, _G, Gs), htn_plan(M, [achieve(_G)], [follow(F)|_Os], R)"))
     r = prolog.once(query, M=domain.module, Ts=list(goal_or_tasks), Gs=list(goal), Os=options,
-                    F="free" if follow is None else list(follow))["R"]
+                    F="free" if follow is None else list(follow), Rs=given[0], Ss=given[1])["R"]
     stats = {"nodes": r["nodes"]}
     if r["status"] == "plan":
-        tree = {"roots": list(r["roots"]), "steps": [dict(s) for s in r["steps"]]} if decomposition else None
-        return Plan(tuple(r["actions"]), r["cost"], stats=stats, decomposition=tree)
+        done = {"roots": list(r["roots"]), "steps": [dict(s) for s in r["steps"]]} if decomposition else None
+        return Plan(tuple(r["actions"]), r["cost"], stats=stats, decomposition=done)
     return Impasse(r["reason"], stats=stats, timed_out=r.get("timed_out") == "true")

@@ -104,3 +104,26 @@ def test_a_plan_file_that_cannot_be_read_names_its_line(ring, tmp_path, plan_tex
 def test_a_missing_plan_file_is_bad_usage(ring):
     r = midca("validate", str(ring), str(ring / "problems" / "to_c.pl"), "no-such-plan")
     assert r.returncode == 2 and "no such plan file: no-such-plan" in r.stderr
+
+
+def test_a_decomposition_given_with_the_plan_is_checked_step_by_step(ring, tmp_path):
+    problem = str(ring / "problems" / "to_c.pl")
+    good = midca("plan", str(ring), problem, "--format", "ipc").stdout
+    (tmp_path / "good.ipc").write_text(good)
+    assert midca("validate", str(ring), problem, str(tmp_path / "good.ipc")).returncode == 0
+    # The same actions, with a method line that names the wrong method for its task.
+    lines = good.splitlines()
+    i = next(i for i, line in enumerate(lines) if " -> via " in line)
+    lines[i] = lines[i].replace(" -> via ", " -> arrived ")
+    (tmp_path / "wrong.ipc").write_text("\n".join(lines) + "\n")
+    r = midca("validate", str(ring), problem, str(tmp_path / "wrong.ipc"), "--json")
+    verdict = json.loads(r.stdout)
+    assert r.returncode == 1 and verdict["executable"] and verdict["goal"] and verdict["decomposition"] is False
+    assert verdict["reason"].startswith("not a decomposition of the initial task network")
+    # A root that is not there.
+    lines = good.splitlines()
+    i = next(i for i, line in enumerate(lines) if line.startswith("root "))
+    lines[i] = "root 999"
+    (tmp_path / "root.ipc").write_text("\n".join(lines) + "\n")
+    r = midca("validate", str(ring), problem, str(tmp_path / "root.ipc"), "--json")
+    assert r.returncode == 1 and "no step 999" in json.loads(r.stdout)["reason"]

@@ -2,8 +2,9 @@
 
 It checks that each step can be done where it comes (γ over the domain's operators), that
 the goal holds at the end, and, for a problem with tasks, that the plan is a decomposition
-of the initial task network: the HTN planner searches for a decomposition whose actions are
-exactly the plan's (bounded by the plan's length, so a left recursion cannot run away)."""
+of the initial task network: the plan's own decomposition where it gives one (IPC 2020's
+format), else any: the HTN planner searches for a decomposition whose actions are exactly
+the plan's (bounded by the plan's length, so a left recursion cannot run away)."""
 from __future__ import annotations
 
 import argparse
@@ -50,7 +51,8 @@ def run(args: argparse.Namespace) -> int:
             verdict["reason"] = "the goal does not hold at the end: " + ", ".join(check.unmet)
         elif problem.tasks:
             found = htn.plan(domain, problem.init, Tasks(problem.tasks, goal=problem.goal),
-                             Limits(max_seconds=args.max_seconds, max_nodes=10**9), follow=read.actions)
+                             Limits(max_seconds=args.max_seconds, max_nodes=10**9), follow=read.actions,
+                             tree=read.decomposition)
             verdict["decomposition"] = isinstance(found, Plan)
             if not isinstance(found, Plan):
                 verdict["reason"] = ("undecided: " if found.timed_out else
