@@ -2,12 +2,13 @@
           [ htn_plan/4                          % +Module, +Tasks, +Options, -Result
           ]).
 :- use_module(library(aggregate), [aggregate_all/3]).
-:- use_module(library(assoc), [get_assoc/3, list_to_assoc/2]).
-:- use_module(library(apply), [maplist/3, exclude/3]).
+:- use_module(library(assoc), [empty_assoc/1, get_assoc/3, put_assoc/4, del_assoc/4, list_to_assoc/2]).
+:- use_module(library(apply), [maplist/3, exclude/3, foldl/4]).
+:- use_module(library(yall)).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [append/3, member/2]).
 :- use_module(library(option), [option/3]).
-:- use_module(midca_pl(state), [change/3]).
+:- use_module(midca_pl(state), [change/5, fluent/2]).
 :- use_module(midca_pl(util), [term_text/2, text_term/2, in_worker/1, message_text/2]).
 
 /** <module> A SHOP2-style HTN planner over a domain module
@@ -49,9 +50,9 @@ impasse that names the deepest task that could not be accomplished.
 %   exists); both with nodes, the number of search nodes.  Module's state
 %   is the plan's final state after.
 %
-%   A compound task met again in the same state, before any action was
-%   applied since it was first decomposed, is not decomposed again: it is a
-%   loop (as a left-recursive method makes, `get_to(L) -> get_to(L2),
+%   A compound task met again in the same state, before any action that
+%   changes the state was applied since it was first decomposed, is not
+%   decomposed again: it is a loop (as a left-recursive method makes, `get_to(L) -> get_to(L2),
 %   drive(L2, L)`), which could only repeat itself.
 
 htn_plan(M, Tasks, Options, Result) :-
@@ -80,7 +81,9 @@ plan(M, Tasks0, Options, Result) :-
             ->  true
             ;   Follow = follow([], 1)                  % more tasks than actions: nothing fits
             ),
-            (   seek(Agenda, M, Search, 0, [], Follow, Steps, 0, Cost)
+            state_hash(M, Hash),
+            empty_assoc(Open),
+            (   seek(Agenda, M, Search, 0, Open-Hash, Follow, Steps, 0, Cost)
             ->  plan_result(Steps, Roots, Cost, Decompose, Result0)
             ;   arg(4, Search, Failure),
                 failure_text(Failure, Reason),
@@ -200,18 +203,21 @@ numbered([T|Ts], Search, [t(Id, T)|Agenda], [Id|Ids]) :-
     nb_setarg(5, Search, Next),
     numbered(Ts, Search, Agenda, Ids).
 
-%   seek(+Agenda, +M, +Search, +Depth, +Seen, +Follow, -Steps, +Cost0, -Cost)
+%   seek(+Agenda, +M, +Search, +Depth, +Open-Hash, +Follow, -Steps, +Cost0, -Cost)
 %
-%   Depth counts the actions applied.  Follow is `free` (planning) or
-%   follow(Actions, Pending): the actions still to match and how many
-%   primitive tasks the agenda holds.  Seen holds, when planning, the compound
-%   tasks decomposed since the last action (all in the state of now).
+%   Depth counts the actions applied.  Open holds the ground compound tasks
+%   being decomposed (whose end marker '$end'(Key) is still on the agenda),
+%   each with the hash of the state it was decomposed in; Hash is the hash
+%   of the state now.  Follow is `free` (planning) or follow(Actions,
+%   Pending): the actions still to match and how many primitive tasks the
+%   agenda holds.
 %
-%   When following a plan no loop is cut, since a valid decomposition may go
-%   round one before its first action; instead, as every primitive task of
-%   the agenda takes one of the actions, an agenda with more of them than
-%   actions are left is a dead end.  That bounds a left recursion by the
-%   plan's length.
+%   When planning, a task met again, inside its own decomposition, in the
+%   same state, is a loop and is not decomposed again.  When following a
+%   plan no loop is cut, since a valid decomposition may go round one;
+%   instead, as every primitive task of the agenda takes one of the actions,
+%   an agenda with more of them than actions are left is a dead end.  That
+%   bounds a left recursion by the plan's length.
 
 seek([], M, Search, Depth, _, Follow, [], Cost, Cost) :-
     (   Follow == free -> true
@@ -222,37 +228,65 @@ seek([], M, Search, Depth, _, Follow, [], Cost, Cost) :-
     (   unmet(M, Goal, []) -> true
     ;   unmet(M, Goal, Unmet), failed(Search, Depth, goal(Unmet)), fail
     ).
-seek([t(Id, T)|Ts], M, Search, Depth, Seen, Follow, Steps, C0, C) :-
+seek(['$end'(Key)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
+    !,
+    del_assoc(Key, Open, _, Open1),
+    seek(Ts, M, Search, Depth, Open1-H, Follow, Steps, C0, C).
+seek([t(Id, T)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
     tick(Search),
     (   primitive(M, T)
     ->  (   given_action(Search, Id, T), next_action(Follow, T, Follow1)
         ->  (   M:'$op'(T, Del, Add)
-            ->  change(M, Del, Add),
+            ->  change(M, Del, Add, Removed, Added),
+                rehash(Removed, Added, H, H1),
                 action_cost(M, T, AC),
                 C1 is C0 + AC,
                 Steps = [a(Id, T)|Steps1],
                 D1 is Depth + 1,
-                seek(Ts, M, Search, D1, [], Follow1, Steps1, C1, C)
+                seek(Ts, M, Search, D1, Open-H1, Follow1, Steps1, C1, C)
             ;   failed(Search, Depth, precondition(T)),
                 fail
             )
         ;   failed(Search, Depth, follow(T, Follow)),
             fail
         )
-    ;   Follow == free, memberchk_eq(T, Seen)
+    ;   Follow == free, ground(T), get_assoc(T-H, Open, _)
     ->  failed(Search, Depth, loop(T)),
         fail
     ;   (   given_step(Search, Id, T, Name),
             M:'$method'(T, Name, Subtasks)
         *-> subtasks(Search, Id, Subtasks, Agenda, Ids),
-            append(Agenda, Ts, Ts1),
             Steps = [m(Id, T, Name, Ids)|Steps1],
             room_for(Follow, M, Subtasks, Follow1, Search, Depth),
-            seek(Ts1, M, Search, Depth, [T|Seen], Follow1, Steps1, C0, C)
+            (   Follow == free, ground(T)
+            ->  put_assoc(T-H, Open, open, Open1),
+                append(Agenda, ['$end'(T-H)|Ts], Ts1)
+            ;   Open1 = Open,
+                append(Agenda, Ts, Ts1)
+            ),
+            seek(Ts1, M, Search, Depth, Open1-H, Follow1, Steps1, C0, C)
         ;   failed(Search, Depth, no_method(T, M)),
             fail
         )
     ).
+
+%   state_hash(+M, -Hash): the sum of the hashes of the state's facts, kept
+%   up to date by rehash/4 as actions change them, so that telling whether
+%   the state is one seen before costs nothing like comparing states.
+
+state_hash(M, Hash) :-
+    aggregate_all(sum(X), ( fluent(M, N/A), functor(G, N, A), M:G, fact_hash(G, X) ), Hash).
+
+rehash(Removed, Added, H0, H) :-
+    foldl([F, S0, S]>>(fact_hash(F, X), S is S0 - X), Removed, H0, H1),
+    foldl([F, S0, S]>>(fact_hash(F, X), S is S0 + X), Added, H1, H).
+
+%   fact_hash(+Fact, -X): 48 bits of hash, from two of term_hash/2's 24.
+
+fact_hash(F, X) :-
+    term_hash(F, A),
+    term_hash(h(F), B),
+    X is A << 24 + B.
 
 primitive(M, T) :-
     \+ \+ clause(M:'$op'(T, _, _), _).

@@ -123,9 +123,16 @@ def looping(domain_copy):
 
 
 def test_node_limit_stops_a_method_that_never_ends(looping):
-    result = plan(looping, ["handempty"], Tasks(["forever"]), Limits(max_nodes=5000))
-    assert isinstance(result, Impasse)
+    result = plan(looping, ["handempty"], Tasks(["deeper(0)"]), Limits(max_nodes=5000))
+    assert isinstance(result, Impasse) and result.timed_out
     assert result.reason == "search limit reached: search nodes (5000)"
+
+
+def test_a_task_that_comes_back_in_the_same_state_after_actions_is_a_loop_too(looping):
+    # forever does noop, which changes nothing, then forever again.
+    result = plan(looping, ["handempty"], Tasks(["forever"]), Limits(max_seconds=600, max_nodes=10**9))
+    assert isinstance(result, Impasse) and not result.timed_out
+    assert result.reason.startswith("task forever only leads back to itself after 1 actions")
 
 
 def test_time_limit_stops_a_method_that_never_ends(looping):

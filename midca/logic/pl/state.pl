@@ -12,6 +12,7 @@
             kb_picture/4,                       % +Module, +State, -Lines, -Rest
                                                 % Changing the state
             change/3,                           % +Module, +Deletes, +Adds
+            change/5,                           % +Module, +Deletes, +Adds, -Removed, -Added
             apply_effects/3,                    % +Module, +Deletes, +Adds
             forget_state_text/1                 % +Module
           ]).
@@ -241,6 +242,14 @@ term_text_or_string(L, S) :-
 %   planner search over a state held as facts.
 
 change(M, Del, Add) :-
+    change(M, Del, Add, _, _).
+
+%!  change(+Module, +Deletes, +Adds, -Removed, -Added) is nondet.
+%
+%   As change/3; Removed and Added are the facts it really removed and added
+%   (a delete of a fact that is not there removes nothing).
+
+change(M, Del, Add, Removed, Added) :-
     effects(M, Del, Add, Removed, Added),
     (   true
     ;   undo(M, Removed, Added),
