@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -45,14 +44,42 @@ def child_environment(env: dict | None = None) -> dict:
     return environment(env)
 
 
-def clean_shared_memory() -> None:
-    """Remove what a killed Fast DDS participant left in /dev/shm (only segments no live
-    process uses), with the `fastdds shm clean` the wheels ship; quietly nothing without it."""
-    tool = Path(sys.prefix) / "tools" / "fastdds" / "fastdds.py"
-    if tool.is_file():
-        with contextlib.suppress(subprocess.TimeoutExpired):
-            subprocess.run([sys.executable, str(tool), "shm", "clean"], env=child_environment(),
-                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=30)
+SHM = Path("/dev/shm")
+LOCKS = ("_el", "_sl")          # Fast DDS's lock files beside each segment and port
+
+
+def zombie_shared_memory(shm: Path = SHM) -> list[Path]:
+    """What a killed Fast DDS participant left in /dev/shm: the segments and ports whose lock
+    files no live process holds (a live owner keeps an flock on them; death releases it)."""
+    import fcntl
+    zombies = []
+    for lock in sorted(shm.glob("fastrtps_*")):
+        if not lock.name.endswith(LOCKS):
+            continue
+        try:
+            with open(lock, "rb") as f:
+                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)      # free: nobody holds it
+                fcntl.flock(f, fcntl.LOCK_UN)
+        except BlockingIOError:
+            continue                                              # in use
+        except OSError:
+            continue                                              # gone meanwhile, or not ours
+        zombies.append(lock)
+    return zombies
+
+
+def clean_shared_memory(shm: Path = SHM) -> int:
+    """Remove what killed Fast DDS participants left in /dev/shm (never what a live process
+    uses); the number of files removed.  `fastdds shm clean` does the same, where the wheels
+    ship it (not all do)."""
+    removed = 0
+    for lock in zombie_shared_memory(shm):
+        base = lock.with_name(lock.name[:-3])
+        for path in (lock, base):
+            with contextlib.suppress(FileNotFoundError, PermissionError):
+                path.unlink()
+                removed += 1
+    return removed
 
 
 class RosUnavailable(MidcaError):

@@ -4,7 +4,6 @@ import json
 import os
 import re
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -119,9 +118,21 @@ def test_a_killed_node_leaves_no_shared_memory_behind(tmp_path):
         while time.monotonic() < deadline and alive():
             time.sleep(0.05)
         assert not alive()
-    check = subprocess.run([sys.executable, str(Path(sys.prefix) / "tools" / "fastdds" / "fastdds.py"),
-                            "shm", "clean"], capture_output=True, text=True, timeout=60)
-    assert "0 zombie segments cleaned" in check.stdout, check.stdout
+    assert ros.zombie_shared_memory() == []
+
+
+def test_only_shared_memory_nobody_holds_is_cleaned(tmp_path):
+    import fcntl
+    from midca.robot import ros
+    for name in ("fastrtps_0123456789abcdef", "fastrtps_fedcba9876543210"):
+        (tmp_path / name).write_bytes(b"segment")
+        (tmp_path / f"{name}_el").write_bytes(b"")
+    with open(tmp_path / "fastrtps_0123456789abcdef_el", "rb") as held:     # a live owner
+        fcntl.flock(held, fcntl.LOCK_EX)
+        assert [p.name for p in ros.zombie_shared_memory(tmp_path)] == ["fastrtps_fedcba9876543210_el"]
+        assert ros.clean_shared_memory(tmp_path) == 2
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["fastrtps_0123456789abcdef",
+                                                              "fastrtps_0123456789abcdef_el"]
 
 
 def test_a_block_dropped_in_transit_is_noticed_and_the_goal_still_achieved(tmp_path):
