@@ -50,7 +50,7 @@ class ReadPlan:
 
 
 def split(texts: list[str]) -> list[tuple[str, list[str]]]:
-    """Each term's name and arguments, unquoted (`on(a,b)` -> ("on", ["a", "b"]))."""
+    """Each term's name and arguments, unquoted (`f(x,y)` -> ("f", ["x", "y"]))."""
     if not texts:
         return []
     r = prolog.once("findall(_Ys, (member(_S, Ss), term_string(_T, _S), _T =.. _L, "

@@ -24,6 +24,7 @@ from midca.logic.prolog import PrologUnavailable
 VERBS = {m.__name__.rpartition(".")[2]: m
          for m in (run, console, trace, robot, ros, experiment, plan, validate, check, explain, learn, gen,
                    doctor)}
+VERBS["import"] = __import__("midca.cli.import_", fromlist=["run"])   # `import` is a keyword: no module is named so
 
 
 def examples(*lines: str) -> str:
