@@ -127,3 +127,27 @@ def test_a_decomposition_given_with_the_plan_is_checked_step_by_step(ring, tmp_p
     (tmp_path / "root.ipc").write_text("\n".join(lines) + "\n")
     r = midca("validate", str(ring), problem, str(tmp_path / "root.ipc"), "--json")
     assert r.returncode == 1 and "no step 999" in json.loads(r.stdout)["reason"]
+
+
+SAMPLE = __import__("pathlib").Path(__file__).resolve().parents[2] / "shared" / "ipc2020-sample"
+FIRST = {"Barman-BDI": "pfile01", "Blocksworld-GTOHP": "p01", "Childsnack": "p01", "Depots": "p01",
+         "Rover-GTOHP": "p01", "Satellite-GTOHP": "p01", "Towers": "pfile_01", "Transport": "pfile01"}
+
+
+@pytest.mark.skipif(not SAMPLE.is_dir(), reason=f"the IPC 2020 sample is not at {SAMPLE}")
+@pytest.mark.parametrize("domain", sorted(FIRST))
+def test_an_hddl_problem_is_planned_in_its_own_names_and_the_plan_validates(domain, tmp_path):
+    folder = SAMPLE / domain
+    problem = folder / f"{FIRST[domain]}.hddl"
+    r = midca("plan", str(folder / "domain.hddl"), str(problem), "--format", "ipc", "--max-seconds", "60")
+    assert r.returncode == 0, r.stdout + r.stderr
+    source = (folder / "domain.hddl").read_text().lower()
+    lines = r.stdout.splitlines()
+    root = next(i for i, line in enumerate(lines) if line.startswith("root"))
+    names = {line.split()[1].lower() for line in lines[1:root]}           # the actions' lines
+    assert names and all(f"(:action {n}" in " ".join(source.split()) for n in names), names
+    (tmp_path / "plan.ipc").write_text(r.stdout)
+    checked = midca("validate", str(folder / "domain.hddl"), str(problem), str(tmp_path / "plan.ipc"), "--json")
+    assert checked.returncode == 0, checked.stdout + checked.stderr
+    verdict = json.loads(checked.stdout)
+    assert verdict["valid"] and verdict["decomposition"] and verdict["format"] == "ipc"
