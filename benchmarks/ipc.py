@@ -1,0 +1,215 @@
+"""The IPC 2020 HTN total-order track: midca against HyperTensioN, side by side in one run.
+
+For every problem of every domain found under the roots (default: ../shared/ipc2020-sample,
+the eight domains kept beside the project; give the competition's `total-order/` folder for
+all 24), each planner gets --seconds of wall time and --memory GB, one problem at a time:
+
+* midca: `midca plan DOMAIN PROBLEM --format ipc` (translation included in its time); each
+  plan is checked by `midca validate`, and by the competition's verifier (pandaPIparser's
+  `-verify`) when --verifier names it;
+* HyperTensioN (the track's winner), when --hype names its Hype.rb: `ruby Hype.rb DOMAIN
+  PROBLEM typredicate pullup dejavu run` as in its IPC entry; a plan counts when it prints
+  one (checked by the verifier when there is one).
+
+A table per domain gives problems solved, median time and median plan length for each, and
+the median of midca's time over HyperTensioN's on the problems both solved.  How to set up
+the peers outside this tree: benchmarks/ipc_peers.md.
+
+    .venv/bin/python benchmarks/ipc.py [--root DIR]... [--domains Blocksworld-GTOHP,...]
+        [--seconds 60] [--memory 8] [--hype PATH/Hype.rb] [--verifier PATH/pandaPIparser]
+        [--first N] [--json FILE]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+SAMPLE = HERE.parents[1] / "shared" / "ipc2020-sample"
+
+
+@dataclass
+class Outcome:
+    planner: str
+    domain: str
+    problem: str
+    solved: bool
+    seconds: float
+    length: int = 0
+    valid: bool | None = None          # by midca validate (midca's plans)
+    verified: bool | None = None       # by the competition's verifier, when there is one
+    note: str = ""
+
+
+def problems_of(folder: Path) -> list[tuple[Path, Path]]:
+    """(domain file, problem file) pairs of a domain folder: one domain.hddl, or a domain
+    file per problem (`p01-domain.hddl`, `domain-p01.hddl`, `p01.domain.hddl`)."""
+    pairs = []
+    for problem in sorted(folder.glob("*.hddl")):
+        if "domain" in problem.name.lower():
+            continue
+        stem = problem.stem
+        for candidate in (f"{stem}-domain.hddl", f"domain-{stem}.hddl", f"{stem}.domain.hddl",
+                          f"domain_{stem}.hddl", "domain.hddl"):
+            if (folder / candidate).is_file():
+                pairs.append((folder / candidate, problem))
+                break
+    return pairs
+
+
+def limited(memory_gb: float):
+    def apply():
+        cap = int(memory_gb * 2**30)
+        resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
+    return apply
+
+
+def timed(cmd: list[str], seconds: float, memory_gb: float, cwd: Path | None = None):
+    """(seconds, CompletedProcess or None when the wall limit stopped it)."""
+    started = time.perf_counter()
+    try:
+        done = subprocess.run(cmd, capture_output=True, text=True, timeout=seconds, cwd=cwd,
+                              preexec_fn=limited(memory_gb))
+    except subprocess.TimeoutExpired:
+        return time.perf_counter() - started, None
+    return time.perf_counter() - started, done
+
+
+def ipc_block(text: str) -> str | None:
+    """The `==> ... <==` plan in a planner's output, or None."""
+    m = re.search(r"^==>\s*$.*?^<==\s*$", text, re.M | re.S)
+    return m.group(0) + "\n" if m else None
+
+
+def actions_in(block: str) -> int:
+    inside = block.split("==>", 1)[1].split("root", 1)[0]
+    return sum(1 for line in inside.splitlines() if line.strip() and line.split()[0].isdigit())
+
+
+def verify(verifier: str | None, domain: Path, problem: Path, plan: Path, seconds: float) -> bool | None:
+    if not verifier:
+        return None
+    _, done = timed([verifier, "-verify", str(domain), str(problem), str(plan)], seconds, 8)
+    if done is None:
+        return None
+    out = done.stdout + done.stderr
+    return bool(re.search(r"Plan verification result: (true|\S*true)", out, re.I))
+
+
+def run_midca(domain: Path, problem: Path, name: str, args, scratch: Path) -> Outcome:
+    cmd = [sys.executable, "-m", "midca", "plan", str(domain), str(problem), "--format", "ipc",
+           "--max-seconds", str(args.seconds)]
+    seconds, done = timed(cmd, args.seconds + 30, args.memory)
+    block = ipc_block(done.stdout) if done is not None else None
+    if block is None:
+        why = "time" if done is None else (done.stdout + done.stderr).strip().splitlines()[-1:] or ["no plan"]
+        return Outcome("midca", name, problem.name, False, seconds, note=str(why if isinstance(why, str) else why[0])[:120])
+    plan = scratch / f"midca-{name}-{problem.stem}.plan"
+    plan.write_text(block)
+    check = subprocess.run([sys.executable, "-m", "midca", "validate", str(domain), str(problem), str(plan),
+                            "--json"], capture_output=True, text=True)
+    valid = check.returncode == 0
+    return Outcome("midca", name, problem.name, valid, seconds, actions_in(block), valid,
+                   verify(args.verifier, domain, problem, plan, args.seconds),
+                   "" if valid else check.stdout.strip()[:160])
+
+
+def run_hype(domain: Path, problem: Path, name: str, args, scratch: Path) -> Outcome | None:
+    if not args.hype:
+        return None
+    hype = Path(args.hype)
+    cmd = ["ruby", "--disable=all", "-s", hype.name, "-IPC" if args.hype_ipc else "", str(domain), str(problem),
+           "typredicate", "pullup", "dejavu", "run"]
+    cmd = [c for c in cmd if c]
+    seconds, done = timed(cmd, args.seconds, args.memory, cwd=hype.parent)
+    block = ipc_block(done.stdout) if done is not None else None
+    if block is None:
+        return Outcome("HyperTensioN", name, problem.name, False, seconds, note="time" if done is None else "no plan")
+    plan = scratch / f"hype-{name}-{problem.stem}.plan"
+    plan.write_text(block)
+    verified = verify(args.verifier, domain, problem, plan, args.seconds)
+    return Outcome("HyperTensioN", name, problem.name, verified is not False, seconds, actions_in(block),
+                   None, verified)
+
+
+def median(values) -> str:
+    values = list(values)
+    return f"{statistics.median(values):.2f}" if values else "-"
+
+
+def table(name: str, rows: list[Outcome], total: int) -> None:
+    by = {p: [r for r in rows if r.planner == p] for p in ("midca", "HyperTensioN")}
+    print(f"\n{name} ({total} problems)")
+    print(f"  {'planner':<13} {'solved':>7} {'median s':>9} {'median length':>14}")
+    for planner, got in by.items():
+        if not got:
+            continue
+        solved = [r for r in got if r.solved]
+        print(f"  {planner:<13} {len(solved):>7} {median(r.seconds for r in solved):>9} "
+              f"{median(r.length for r in solved):>14}")
+    both = {r.problem: r for r in by["midca"] if r.solved}
+    ratios = [both[r.problem].seconds / r.seconds for r in by["HyperTensioN"] if r.solved and r.problem in both]
+    if ratios:
+        print(f"  midca / HyperTensioN time, median over {len(ratios)} problems both solved: "
+              f"{statistics.median(ratios):.2f}")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--root", action="append", type=Path, help=f"folder of domains (default {SAMPLE})")
+    parser.add_argument("--domains", help="comma-separated domain folder names (default: all)")
+    parser.add_argument("--seconds", type=float, default=60.0)
+    parser.add_argument("--memory", type=float, default=8.0, help="GB a problem")
+    parser.add_argument("--hype", help="HyperTensioN's Hype.rb")
+    parser.add_argument("--hype-ipc", action="store_true", help="pass -IPC to Hype.rb (its IPC output)")
+    parser.add_argument("--verifier", help="pandaPIparser, for -verify")
+    parser.add_argument("--first", type=int, help="only the first N problems of each domain")
+    parser.add_argument("--json", type=Path, help="write every outcome here")
+    args = parser.parse_args()
+    roots = args.root or [SAMPLE]
+    if not any(r.is_dir() for r in roots):
+        print(f"no domains: {', '.join(map(str, roots))} not found", file=sys.stderr)
+        return 1
+    wanted = set(args.domains.split(",")) if args.domains else None
+    scratch = Path("/tmp/midca-ipc-bench")
+    scratch.mkdir(exist_ok=True)
+    outcomes: list[Outcome] = []
+    grand = {"midca": 0, "HyperTensioN": 0, "problems": 0}
+    for root in roots:
+        for folder in sorted(p for p in root.iterdir() if p.is_dir()):
+            if wanted and folder.name not in wanted:
+                continue
+            pairs = problems_of(folder)[: args.first]
+            if not pairs:
+                continue
+            rows = []
+            for i, (domain, problem) in enumerate(pairs, 1):
+                for run in (run_midca, run_hype):
+                    got = run(domain, problem, folder.name, args, scratch)
+                    if got is not None:
+                        rows.append(got)
+                        print(f"  {folder.name} {problem.name} [{i}/{len(pairs)}] {got.planner}: "
+                              f"{'solved' if got.solved else 'not solved'} {got.seconds:.2f} s"
+                              + (f", {got.length} actions" if got.solved else f" ({got.note})"), flush=True)
+            table(folder.name, rows, len(pairs))
+            outcomes += rows
+            grand["problems"] += len(pairs)
+            for r in rows:
+                grand[r.planner] += r.solved
+    print(f"\nall: {grand['problems']} problems; solved by midca {grand['midca']}"
+          + (f", by HyperTensioN {grand['HyperTensioN']}" if args.hype else ""))
+    if args.json:
+        args.json.write_text(json.dumps([asdict(o) for o in outcomes], indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
