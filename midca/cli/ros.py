@@ -73,16 +73,21 @@ def topics(node) -> dict[str, list[str]]:
             if name not in ("/rosout", "/parameter_events") and "/_action/" not in name}
 
 
-def discover(node, executor, seconds: float, done=lambda: False) -> None:
-    """Spin for discovery until `done()` or the graph has been still for a second (after
-    something was found), at most `seconds`."""
+STILL = 2.0          # seconds of a graph without news after which a listing ends
+
+
+def discover(node, executor, seconds: float, done=None) -> None:
+    """Spin for discovery until `done()`, at most `seconds`; without `done` (listing all),
+    until the graph has been still for STILL seconds after something was found."""
     deadline, last, still = time.monotonic() + seconds, None, time.monotonic()
-    while time.monotonic() < deadline and not done():
+    while time.monotonic() < deadline and not (done and done()):
         executor.spin_once(timeout_sec=0.1)
+        if done is not None:
+            continue                  # a node's topics may be announced seconds apart
         seen = sorted(topics(node).items())
         if seen != last:
             last, still = seen, time.monotonic()
-        elif seen and time.monotonic() - still > 1.0:
+        elif seen and time.monotonic() - still > STILL:
             return
 
 
