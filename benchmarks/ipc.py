@@ -7,9 +7,10 @@ all 24), each planner gets --seconds of wall time and --memory GB, one problem a
 * midca: `midca plan DOMAIN PROBLEM --format ipc` (translation included in its time); each
   plan is checked by `midca validate`, and by the competition's verifier (pandaPIparser's
   `-verify`) when --verifier names it;
-* HyperTensioN (the track's winner), when --hype names its Hype.rb: `ruby Hype.rb DOMAIN
-  PROBLEM typredicate pullup dejavu run` as in its IPC entry; a plan counts when it prints
-  one (checked by the verifier when there is one).
+* HyperTensioN (the track's winner), when --hype names its Hype.rb: `ruby Hype.rb -IPC
+  DOMAIN PROBLEM typredicate pullup dejavu run` as in its IPC entry, with its large stack;
+  a plan counts when it prints one that the verifier (lenient: it writes `-` as `_`) does
+  not reject; "not verified" when there is no verifier or it ran out of time.
 
 A table per domain gives problems solved, median time and median plan length for each, and
 the median of midca's time over HyperTensioN's on the problems both solved.  How to set up
@@ -17,14 +18,16 @@ the peers outside this tree: benchmarks/ipc_peers.md.
 
     .venv/bin/python benchmarks/ipc.py [--root DIR]... [--domains Blocksworld-GTOHP,...]
         [--seconds 60] [--memory 8] [--hype PATH/Hype.rb] [--verifier PATH/pandaPIparser]
-        [--first N] [--json FILE]
+        [--verify-seconds 300] [--first N] [--json FILE]
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import resource
+import signal
 import statistics
 import subprocess
 import sys
@@ -72,15 +75,20 @@ def limited(memory_gb: float):
     return apply
 
 
-def timed(cmd: list[str], seconds: float, memory_gb: float, cwd: Path | None = None):
-    """(seconds, CompletedProcess or None when the wall limit stopped it)."""
+def timed(cmd: list[str], seconds: float, memory_gb: float, cwd: Path | None = None, env=None):
+    """(seconds, CompletedProcess or None when the wall limit stopped it).  The command runs
+    in a process group of its own, killed whole at the limit (Ruby ignores a plain SIGTERM
+    while it plans)."""
     started = time.perf_counter()
+    child = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd,
+                             env=env, preexec_fn=limited(memory_gb), start_new_session=True)
     try:
-        done = subprocess.run(cmd, capture_output=True, text=True, timeout=seconds, cwd=cwd,
-                              preexec_fn=limited(memory_gb))
+        out, err = child.communicate(timeout=seconds)
     except subprocess.TimeoutExpired:
+        os.killpg(child.pid, signal.SIGKILL)
+        child.communicate()
         return time.perf_counter() - started, None
-    return time.perf_counter() - started, done
+    return time.perf_counter() - started, subprocess.CompletedProcess(cmd, child.returncode, out, err)
 
 
 def ipc_block(text: str) -> str | None:
@@ -94,14 +102,17 @@ def actions_in(block: str) -> int:
     return sum(1 for line in inside.splitlines() if line.strip() and line.split()[0].isdigit())
 
 
-def verify(verifier: str | None, domain: Path, problem: Path, plan: Path, seconds: float) -> bool | None:
+def verify(verifier: str | None, domain: Path, problem: Path, plan: Path, seconds: float,
+           lenient: bool = False) -> bool | None:
+    """The competition's verdict on a plan: True, False, or None (no verifier, or it ran out
+    of time).  Its exit code is 0 for a file with no plan too, so its words decide."""
     if not verifier:
         return None
-    _, done = timed([verifier, "-verify", str(domain), str(problem), str(plan)], seconds, 8)
+    cmd = [verifier, "-C", "--verify", *(["--lenient"] if lenient else []), str(domain), str(problem), str(plan)]
+    _, done = timed(cmd, seconds, 8)
     if done is None:
         return None
-    out = done.stdout + done.stderr
-    return bool(re.search(r"Plan verification result: (true|\S*true)", out, re.I))
+    return "Plan verification result: true" in done.stdout + done.stderr
 
 
 def run_midca(domain: Path, problem: Path, name: str, args, scratch: Path) -> Outcome:
@@ -118,7 +129,7 @@ def run_midca(domain: Path, problem: Path, name: str, args, scratch: Path) -> Ou
                             "--json"], capture_output=True, text=True)
     valid = check.returncode == 0
     return Outcome("midca", name, problem.name, valid, seconds, actions_in(block), valid,
-                   verify(args.verifier, domain, problem, plan, args.seconds),
+                   verify(args.verifier, domain, problem, plan, args.verify_seconds),
                    "" if valid else check.stdout.strip()[:160])
 
 
@@ -126,18 +137,22 @@ def run_hype(domain: Path, problem: Path, name: str, args, scratch: Path) -> Out
     if not args.hype:
         return None
     hype = Path(args.hype)
-    cmd = ["ruby", "--disable=all", "-s", hype.name, "-IPC" if args.hype_ipc else "", str(domain), str(problem),
+    # Its IPC 2020 entry's configuration (HyperTensioN's docs/IPC.md); -IPC prints the plan
+    # with its decomposition; deep recursions need a large Ruby VM stack and `ulimit -s`.
+    cmd = ["bash", "-c", 'ulimit -s unlimited 2>/dev/null || ulimit -s 1048576; exec "$@"', "hype",
+           "ruby", "--disable=all", "-s", hype.name, "-IPC", str(domain), str(problem),
            "typredicate", "pullup", "dejavu", "run"]
-    cmd = [c for c in cmd if c]
-    seconds, done = timed(cmd, args.seconds, args.memory, cwd=hype.parent)
+    seconds, done = timed(cmd, args.seconds, args.memory, cwd=hype.parent,
+                          env={**os.environ, "RUBY_THREAD_VM_STACK_SIZE": str(4 * 2**30)})
     block = ipc_block(done.stdout) if done is not None else None
     if block is None:
         return Outcome("HyperTensioN", name, problem.name, False, seconds, note="time" if done is None else "no plan")
     plan = scratch / f"hype-{name}-{problem.stem}.plan"
     plan.write_text(block)
-    verified = verify(args.verifier, domain, problem, plan, args.seconds)
+    # It writes every "-" of a name as "_": only the verifier's lenient mode takes its plans.
+    verified = verify(args.verifier, domain, problem, plan, args.verify_seconds, lenient=True)
     return Outcome("HyperTensioN", name, problem.name, verified is not False, seconds, actions_in(block),
-                   None, verified)
+                   None, verified, "" if verified is not None else "not verified")
 
 
 def median(values) -> str:
@@ -169,8 +184,9 @@ def main() -> int:
     parser.add_argument("--seconds", type=float, default=60.0)
     parser.add_argument("--memory", type=float, default=8.0, help="GB a problem")
     parser.add_argument("--hype", help="HyperTensioN's Hype.rb")
-    parser.add_argument("--hype-ipc", action="store_true", help="pass -IPC to Hype.rb (its IPC output)")
-    parser.add_argument("--verifier", help="pandaPIparser, for -verify")
+    parser.add_argument("--verifier", help="pandaPIparser, for --verify")
+    parser.add_argument("--verify-seconds", type=float, default=300.0,
+                        help="the verifier's own limit a plan (default 300: long plans take minutes)")
     parser.add_argument("--first", type=int, help="only the first N problems of each domain")
     parser.add_argument("--json", type=Path, help="write every outcome here")
     args = parser.parse_args()
