@@ -430,6 +430,36 @@ def test_htn_methods_take_their_ordering_constraints_and_constraints(tmp_path):
     assert midca("check", str(tmp_path / "post")).returncode == 0
 
 
+def test_parameters_of_the_initial_network_are_bound_by_the_planner(tmp_path):
+    # As Woodworking's problems do: the network leaves where the letter goes open.
+    d = write(tmp_path, "post.hddl", HTN)
+    p = write(tmp_path, "p2.hddl", """(define (problem p2) (:domain post)
+      (:objects letter - parcel home office - place)
+      (:htn :parameters (?where - place) :ordered-subtasks (and (a (send letter ?where))))
+      (:init (at letter home))
+      (:goal (at letter office)))""")
+    r = midca("plan", str(d), str(p), "--format", "ipc")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "send letter office -> by-hand" in r.stdout          # the goal chose the place
+    (tmp_path / "p2.plan").write_text(r.stdout)
+    assert midca("validate", str(d), str(p), str(tmp_path / "p2.plan")).returncode == 0
+
+
+def test_a_network_parameter_shared_by_two_tasks_is_refused(tmp_path):
+    d = write(tmp_path, "post.hddl", HTN)
+    p = write(tmp_path, "p3.hddl", """(define (problem p3) (:domain post)
+      (:objects letter - parcel home office - place)
+      (:htn :parameters (?where - place)
+        :ordered-subtasks (and (a (send letter ?where))
+                               (b (send letter ?where))))
+      (:init (at letter home)))""")
+    with pytest.raises(KbError) as error:
+        lang.translate(d, [p], tmp_path / "out")
+    file, line, message = finding(error)
+    assert file.endswith("p3.hddl") and line == 5
+    assert "the parameter ?where is shared by two tasks" in message
+
+
 # --- errors ----------------------------------------------------------------------------------
 
 def finding(error: pytest.ExceptionInfo) -> tuple[str, int, str]:

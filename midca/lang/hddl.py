@@ -14,7 +14,7 @@ What is read:
 * preconditions and constraints: atoms, `and`, `or`, `not`, `imply`, `=`, `forall`,
   `exists`;
 * effects: `and` of atoms and `(not atom)`, and `(increase (total-cost) N)`;
-* problems: `:objects`, `:init`, `:htn` (with no parameters), `:goal` (a conjunction of
+* problems: `:objects`, `:init`, `:htn` (its parameters each in one task only), `:goal` (a conjunction of
   literals) and `:metric` of the total cost.
 
 Anything else a domain or problem uses (conditional or universal effects, numeric
@@ -193,6 +193,7 @@ class Problem:
     objects: tuple[Typed, ...] = ()
     init: tuple[Atom, ...] = ()
     tasks: tuple[Atom, ...] = ()               # the initial task network, in its order
+    parameters: tuple[Typed, ...] = ()         # the network's :parameters, open in its tasks
     goal: tuple[Effect, ...] | None = None     # a conjunction of literals
     spellings: dict[str, str] = field(default_factory=dict)
     line: int = 1
@@ -878,11 +879,19 @@ class _ProblemReader(_Reader):
         what = "(:htn ...)"
         keys = _keywords(self.file, s, 1, (":parameters", ":ordered-subtasks", ":ordered-tasks",
                                            ":subtasks", ":tasks", ":ordering", ":constraints"), what)
-        if ":parameters" in keys and keys[":parameters"] != []:
-            self.fail(s.line, f"{what}: unsupported: parameters of the initial task network")
         if ":constraints" in keys and keys[":constraints"] != []:
             self.fail(s.line, f"{what}: unsupported: constraints on the initial task network")
+        # Parameters of the network (Woodworking's) are left open in its tasks, for the
+        # planner to bind through the methods' type guards: so none may join two tasks.
+        params = keys.get(":parameters") or []
+        self.p.parameters = tuple(_typed_list(self.file, params, s.line, what, True))
+        self.htn_scope = {t.name: t.type for t in self.p.parameters}
         self.p.tasks = tuple(task_network(self, keys, self.task, s.line, what))
+        for name in self.htn_scope:
+            holders = [t for t in self.p.tasks if name in t.args]
+            if len(holders) > 1:
+                self.fail(holders[1].line, f"{what}: unsupported: the parameter {name} is shared by "
+                                           "two tasks of the initial task network")
 
     def task(self, form, line: int) -> Atom:
         if not isinstance(form, SList) or form.head is None:
@@ -893,7 +902,8 @@ class _ProblemReader(_Reader):
         if arity is None:
             self.fail(form.line, f"(:htn ...): unknown task {name} (neither a :task nor an :action "
                                  f"of {self.domain.name})")
-        args = tuple(self.term(a, {}, self.objects, form.line, "(:htn ...)") for a in form[1:])
+        args = tuple(self.term(a, getattr(self, "htn_scope", {}), self.objects, form.line, "(:htn ...)")
+                     for a in form[1:])
         if len(args) != arity:
             self.fail(form.line, f"(:htn ...): {name} takes {arity} argument{'s' * (arity != 1)}, "
                                  f"{_show(form)} has {len(args)}")

@@ -519,6 +519,8 @@ def problem_text(problem: hddl.Problem, domain: hddl.Domain, names: Names) -> st
            "initial\n% state.\n",
            "init([\n    " + ",\n    ".join(lines) + "\n]).\n" if lines else "init([]).\n"]
     c = _Clause(names, problem.file)
+    for var, _ in c.bind(problem.parameters):       # open in one task each: `_` says so to Prolog
+        c.scope.update({k: "_" + v for k, v in c.scope.items() if v == var})
     if problem.tasks:
         tasks = [c.atom(t, "action" if t.name in domain.actions else "task") for t in problem.tasks]
         out.append("tasks([\n    " + ",\n    ".join(tasks) + "\n]).\n")

@@ -2,9 +2,10 @@
           [ kb_read_problem/2,                  % +File, -Problem
             kb_generate/4                       % +Module, +Size, +Seed, -Result
           ]).
-:- use_module(library(apply), [maplist/3]).
+:- use_module(library(apply), [maplist/2, maplist/3, foldl/4]).
+:- use_module(library(yall)).
 :- use_module(library(error), [must_be/2]).
-:- use_module(library(lists), [member/2]).
+:- use_module(library(lists), [append/3, member/2]).
 :- use_module(library(pprint), [print_term/2]).
 :- use_module(midca_pl(source), [collect_findings/2, note/5, note_read_error/2, included_file/4]).
 :- use_module(midca_pl(util), [term_text/2]).
@@ -79,10 +80,21 @@ problem_include(Spec, File, Line, Key, Texts) :-
     setup_call_cleanup(open(Inc, read, S), read_problem(S, Inc, Terms), close(S)),
     member(Key-Texts, Terms).
 
+%   open_tasks(+Tasks): tasks whose variables (an HDDL network's parameters,
+%   for the planner to bind) appear in one task each, as each is read alone.
+
+open_tasks(Tasks) :-
+    maplist(callable, Tasks),
+    foldl([T, Seen0, Seen]>>( term_variables(T, Vs),
+                              \+ ( member(V, Vs), member(W, Seen0), V == W ),
+                              append(Vs, Seen0, Seen) ), Tasks, [], _).
+
 problem_fact(T, File, Line, Key, Texts) :-
     (   T =.. [Key, List], memberchk(Key, [init, goal, tasks])
-    ->  (   is_list(List), ground(List)
+    ->  (   is_list(List), ( ground(List) ; Key == tasks, open_tasks(List) )
         ->  maplist(term_text, List, Texts)
+        ;   Key == tasks
+        ->  note(error, File, Line, "tasks/1 must hold a list of tasks, each variable in one task only", []), fail
         ;   note(error, File, Line, "~w/1 must hold a list of ground atoms", [Key]), fail
         )
     ;   discrepancy_fact(T, Cycle, Expected, Observed)
