@@ -9,6 +9,8 @@
 :- use_module(library(lists), [append/3, member/2]).
 :- use_module(library(option), [option/3]).
 :- use_module(midca_pl(state), [change/5, fluent/2]).
+:- use_module(midca_pl(source), [source/5]).
+:- use_module(midca_pl(compile), [method_clause/5, domain_action/6]).
 :- use_module(midca_pl(util), [term_text/2, text_term/2, in_worker/1, message_text/2]).
 
 /** <module> A SHOP2-style HTN planner over a domain module
@@ -239,6 +241,7 @@ seek([t(Id, T)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
         ->  (   M:'$op'(T, Del, Add)
             ->  change(M, Del, Add, Removed, Added),
                 rehash(Removed, Added, H, H1),
+                goal_still_reachable(M, Search, Depth, Removed, Ts),
                 action_cost(M, T, AC),
                 C1 is C0 + AC,
                 Steps = [a(Id, T)|Steps1],
@@ -269,6 +272,59 @@ seek([t(Id, T)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
             fail
         )
     ).
+
+%   goal_still_reachable(+M, +Search, +Depth, +Removed, +Agenda): no atom of
+%   the goal that the last action removed is out of reach of every task
+%   left on the agenda.  What a task may add is over-approximated from the
+%   domain's methods and operators (task_adds/3), so a dead end found here
+%   is certain: the decomposition could only end with the goal unmet.
+
+goal_still_reachable(M, Search, Depth, Removed, Agenda) :-
+    arg(6, Search, Goal),
+    (   Goal == []
+    ->  true
+    ;   \+ ( member(A, Removed), memberchk_eq(A, Goal),
+              \+ ( member(t(_, T), Agenda), may_add(M, T, A) ) )
+    ->  true
+    ;   member(A, Removed), memberchk_eq(A, Goal),
+        \+ ( member(t(_, T), Agenda), may_add(M, T, A) ),
+        !,
+        failed(Search, Depth, goal_lost(A)),
+        fail
+    ).
+
+may_add(M, T, A) :-
+    callable(T),
+    functor(T, N, Ar),
+    functor(G, N, Ar),
+    \+ \+ ( task_adds(M, G, A0), G = T, A0 = A ).
+
+%!  task_adds(+M, ?Task, ?Atom) is nondet.
+%
+%   Doing Task, in any of its decompositions, may add Atom.  Tabled, so a
+%   recursive method is a fixpoint; a subtask's compound arguments are
+%   generalised in the calls, so that the tables stay finite.
+
+:- table task_adds/3.
+
+task_adds(M, T, A) :-
+    domain_action(M, operator, T, _, _, Add),
+    member(A, Add).
+task_adds(M, T, A) :-
+    source(M, C, _, _, _),
+    method_clause(C, T, _, _, Subs),
+    is_list(Subs),
+    member(S, Subs),
+    callable(S),
+    general_call(S, G),
+    task_adds(M, G, A0),
+    G = S,
+    A0 = A.
+
+general_call(S, G) :-
+    S =.. [N|As],
+    maplist([X, Y]>>( compound(X) -> true ; Y = X ), As, Bs),
+    G =.. [N|Bs].
 
 %   state_hash(+M, -Hash): the sum of the hashes of the state's facts, kept
 %   up to date by rehash/4 as actions change them, so that telling whether
@@ -381,6 +437,10 @@ failure_text(failure(_, tree_task(Id, T, T0)), Reason) :-
 failure_text(failure(_, tree_missing(Id, T)), Reason) :-
     term_text(T, TT),
     format(string(Reason), "the decomposition has no step ~w (for task ~w)", [Id, TT]).
+failure_text(failure(Depth, goal_lost(A)), Reason) :-
+    term_text(A, AT),
+    format(string(Reason), "every decomposition tried loses the goal's ~w for good (after ~w actions, no task left can add it)",
+           [AT, Depth]).
 failure_text(failure(_, too_short(N)), Reason) :-
     format(string(Reason), "every decomposition needs more actions than the plan's ~w", [N]).
 failure_text(failure(Depth, follow_longer(A)), Reason) :-

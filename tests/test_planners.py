@@ -302,3 +302,21 @@ def test_following_a_plan_says_whether_it_is_a_decomposition_of_the_tasks(ring):
     refused = follow(there_and_back)
     assert isinstance(refused, Impasse) and not refused.timed_out
     assert refused.reason.startswith(("step ", "every decomposition", "the tasks are done")), refused.reason
+
+
+def test_a_goal_atom_lost_for_good_ends_the_decomposition_there(tmp_path):
+    # Spending the coin removes a goal atom that no task left can add back: a dead end found
+    # at the action, not after the tasks (where the goal check would find it too, later).
+    (tmp_path / "coin").mkdir()
+    (tmp_path / "coin" / "domain.pl").write_text(
+        "type(thing).\npredicate(have(thing)).\npredicate(bought(thing)).\n"
+        "operator(spend(X), [have(X)], [have(X)], [bought(X)]).\n"
+        "operator(wait, [], [], []).\n"
+        "method(shop(X), [], [spend(X), errands]).\n"
+        "method(errands, [], [wait, wait]).\n")
+    coin = Domain.load(tmp_path / "coin")
+    result = plan(coin, ["thing(coin)", "have(coin)"], Tasks(["shop(coin)"], goal=["have(coin)"]))
+    assert isinstance(result, Impasse) and not result.timed_out
+    assert result.reason.startswith("every decomposition tried loses the goal's have(coin) for good "
+                                    "(after 0 actions")
+    assert result.stats["nodes"] == 2               # shop, spend, and no further
