@@ -74,3 +74,16 @@ def test_an_event_over_an_axiom_of_changing_facts_is_reported(domain_copy, body)
     r = prolog.once("ground_events(M, _R), _R = error(E)", M=domain.module)
     assert r["E"] == ("event spread/2: precondition burning(a) is an axiom over changing facts, "
                       "which cannot be grounded in advance")
+
+
+def test_a_negated_formula_over_changing_facts_is_refused_not_grounded_once(domain_copy):
+    # \+ (on(Y, X), onfire(Y)) cannot be asked of one atom: deciding it against the relaxed
+    # state once gave plans whose first step could not be done.
+    folder = domain_copy("arsonist")
+    (folder / "careful.pl").write_text(
+        "event(smoulder(X), [block(X), \\+ (on(Y, X), onfire(Y))], [], [onfire(X)]).\n")
+    domain = Domain.load(folder)
+    domain.set_state(START)
+    r = prolog.once("ground_events(M, _R), _R = error(E)", M=domain.module)
+    assert r["E"] == ("event smoulder/1: negated precondition \\+ (on(A,a),onfire(A)) is a formula "
+                      "over changing facts, which cannot be grounded in advance")

@@ -137,6 +137,10 @@ relaxed([L|Ls], M, Job, Owner, Pos, Neg) :-
             ;   goal_text(L, LT),
                 grounding_error(Owner, "negated precondition ~w has unbound variables", [LT])
             )
+        ;   depends_on(M, A, Ch)                 % \+ (p(X), q(X)): not one atom to ask for
+        ->  goal_text(L, LT),
+            grounding_error(Owner, "negated precondition ~w is a formula over changing facts, ~w",
+                            [LT, Why])
         ;   \+ M:A, Pos = Pos1, Neg = Neg1
         )
     ;   changing_atom(L, Ch)
