@@ -38,10 +38,13 @@ def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Li
                     M=domain.module)
     if r["E"]:
         return Impasse(str(r["E"]))
-    atom, act = _Numbering(), _Numbering()
+    atom = _Numbering()
     facts: list[str] = []
-    for a in r["As"]:
-        i = act(a["name"])
+    names: dict[int, str] = {}
+    # Each ground instance is an action of its own, even where two share a name (an action
+    # split by its conditional effects; a precondition binding a variable the head lacks).
+    for i, a in enumerate(r["As"]):
+        names[i] = a["name"]
         facts.append(f"action({i}).")
         for key in ("pre", "pre_not", "del", "add"):
             facts += [f"{key}({i},{atom(f)})." for f in a[key]]
@@ -54,7 +57,6 @@ def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Li
             facts.append(f"{'goal_not' if negated else 'goal'}({atom(body)}).")
         elif (body in state) == negated:   # a fact no action changes decides it
             return Impasse(f"goal {g} can never hold: no action changes {body}")
-    names = {i: text for text, i in act.ids.items()}
     return _solve(facts, names, limits)
 
 

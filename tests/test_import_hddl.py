@@ -3,6 +3,7 @@ translates and loads, the mapping keeps HDDL's meaning, and what cannot be trans
 error at its file and line."""
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -460,6 +461,65 @@ def test_a_network_parameter_shared_by_two_tasks_is_refused(tmp_path):
     assert "the parameter ?where is shared by two tasks" in message
 
 
+LAMPS = """\
+(define (domain lamps)
+  (:requirements :typing :conditional-effects :negative-preconditions)
+  (:types lamp room)
+  (:predicates (in ?l - lamp ?r - room) (on ?l - lamp) (here ?r - room) (lit ?r - room))
+  (:action toggle
+    :parameters (?l - lamp ?r - room)
+    :precondition (and (here ?r) (in ?l ?r))
+    :effect (and (when (on ?l) (and (not (on ?l)) (not (lit ?r))))
+                 (when (not (on ?l)) (and (on ?l) (lit ?r)))))
+  (:action go
+    :parameters (?a - room ?b - room)
+    :precondition (here ?a)
+    :effect (and (not (here ?a)) (here ?b))))
+"""
+
+
+def test_pddl_conditional_effects_split_an_action_by_its_conditions(tmp_path):
+    d = write(tmp_path, "lamps.pddl", LAMPS)
+    p = write(tmp_path, "p1.pddl", """(define (problem p1) (:domain lamps)
+      (:objects red blue - lamp hall den - room)
+      (:init (here hall) (in red hall) (in blue den) (on red))
+      (:goal (and (lit den) (not (on red)))))""")
+    lang.translate(d, [p], tmp_path / "lamps", language="pddl")
+    text = (tmp_path / "lamps" / "domain.pl").read_text()
+    # Two operators of one name, for the two ways the lamp can be: never both, never neither.
+    assert text.count("operator(toggle(L, R),") == 2
+    assert "on(L)],\n         [on(L), lit(R)],\n         [])." in text
+    assert "\\+ on(L)],\n         [],\n         [on(L), lit(R)])." in text
+    assert midca("check", str(tmp_path / "lamps")).returncode == 0
+    r = midca("plan", str(d), str(p), "--json")
+    assert r.returncode == 0, r.stdout + r.stderr
+    out = json.loads(r.stdout)
+    assert out["planner"] == "asp" and out["valid"]
+    assert out["plan"] == ["toggle(red,hall)", "go(hall,den)", "toggle(blue,den)"]
+    (tmp_path / "plan.json").write_text(r.stdout)
+    assert midca("validate", str(d), str(p), str(tmp_path / "plan.json")).returncode == 0
+    # Toggling the lit lamp twice leaves the hall dark: the second toggle is the other operator.
+    (tmp_path / "twice.txt").write_text("(toggle red hall)\n(toggle red hall)\n(go hall den)\n"
+                                        "(toggle blue den)\n")
+    r = midca("validate", str(d), str(p), str(tmp_path / "twice.txt"), "--json")
+    assert r.returncode == 1 and json.loads(r.stdout)["reason"] == \
+        "the goal does not hold at the end: not(on(red))"
+
+
+def test_too_many_conditional_effects_are_refused_not_multiplied(tmp_path):
+    # Five independent conditions: 32 ways the state can be, one operator each; refused.
+    flags = " ".join(f"(f{i} ?x - thing)" for i in range(5))
+    whens = " ".join(f"(when (f{i} ?x) (not (f{i} ?x)))" for i in range(5))
+    d = write(tmp_path, "many.pddl", f"""(define (domain many) (:requirements :typing :conditional-effects)
+  (:types thing) (:predicates {flags})
+  (:action reset :parameters (?x - thing)
+    :effect (and {whens})))""")
+    with pytest.raises(KbError) as e:
+        lang.translate(d, [], tmp_path / "many", language="pddl")
+    assert finding(e)[1:] == (3, "action reset: unsupported: its conditional effects would make more "
+                                 "than 16 operators")
+
+
 # --- errors ----------------------------------------------------------------------------------
 
 def finding(error: pytest.ExceptionInfo) -> tuple[str, int, str]:
@@ -481,17 +541,18 @@ def test_a_partial_order_is_an_error_naming_the_method(tmp_path):
         lang.read_domain(d2)
 
 
-def test_a_conditional_effect_is_unsupported_at_its_line(tmp_path):
+def test_a_conditional_effect_in_hddl_is_unsupported_at_its_line(tmp_path):
     text = BLOCKS.replace("(not (hand-empty)) (holding ?x)))",
                           "(not (hand-empty))\n              (when (clear ?x) (holding ?x))))", 1)
-    d = write(tmp_path, "when.pddl", text)
+    d = write(tmp_path, "when.hddl", text)
     line = text.splitlines().index("              (when (clear ?x) (holding ?x))))") + 1
     with pytest.raises(KbError) as e:
         lang.read_domain(d)
-    assert finding(e) == (str(d), line, "action pick-up: unsupported: conditional effect (when ...)")
-    r = midca("import", "pddl", str(d), "-o", str(tmp_path / "out"))
+    assert finding(e)[:2] == (str(d), line)
+    assert finding(e)[2].startswith("action pick-up: unsupported: conditional effect (when ...) in HDDL")
+    r = midca("import", "hddl", str(d), "-o", str(tmp_path / "out"))
     assert r.returncode == 1
-    assert f"when.pddl:{line}: action pick-up: unsupported: conditional effect" in r.stderr
+    assert f"when.hddl:{line}: action pick-up: unsupported: conditional effect" in r.stderr
     assert not (tmp_path / "out").exists()
     for construct, what in (("(forall (?y - block) (clear ?y))", "universal effect (forall ...)"),
                             ("(increase (fuel) 1)", "numeric effect (increase ...)")):

@@ -320,3 +320,18 @@ def test_a_goal_atom_lost_for_good_ends_the_decomposition_there(tmp_path):
     assert result.reason.startswith("every decomposition tried loses the goal's have(coin) for good "
                                     "(after 0 actions")
     assert result.stats["nodes"] == 2               # shop, spend, and no further
+
+
+def test_asp_keeps_ground_instances_apart_that_share_a_name(tmp_path):
+    # go(To) binds From in its precondition: go(c) from a and go(c) from b are two actions,
+    # with their own preconditions and effects, though one name.
+    (tmp_path / "walk").mkdir()
+    (tmp_path / "walk" / "domain.pl").write_text(
+        "type(place).\npredicate(at(place)).\npredicate(road(place, place)).\n"
+        "operator(go(To), [at(From), road(From, To)], [at(From)], [at(To)]).\n")
+    walk = Domain.load(tmp_path / "walk")
+    state = ["place(a)", "place(b)", "place(c)", "at(a)", "road(a,b)", "road(b,c)"]
+    found = plan(walk, state, ["at(c)"], planner="asp")
+    assert isinstance(found, Plan), found.reason
+    assert list(found.actions) == ["go(b)", "go(c)"]
+    assert validate(walk, state, found.actions, ["at(c)"]).ok

@@ -13,11 +13,12 @@ What is read:
   `:functions` for action costs only (`(total-cost)`, increased by a constant);
 * preconditions and constraints: atoms, `and`, `or`, `not`, `imply`, `=`, `forall`,
   `exists`;
-* effects: `and` of atoms and `(not atom)`, and `(increase (total-cost) N)`;
+* effects: `and` of atoms and `(not atom)`, and `(increase (total-cost) N)`; in PDDL also
+  `(when C E)` with C a conjunction of literals (midca.lang.to_midca splits the action);
 * problems: `:objects`, `:init`, `:htn` (its parameters each in one task only), `:goal` (a conjunction of
   literals) and `:metric` of the total cost.
 
-Anything else a domain or problem uses (conditional or universal effects, numeric
+Anything else a domain or problem uses (universal effects, conditional ones in HDDL, numeric
 fluents, durative actions, derived predicates, `either` types, ...) is a `KbError` at its
 file and line, "unsupported: ...": never a partial reading.  Names are lowercased (both
 languages are case-insensitive); variables keep their `?`.
@@ -138,6 +139,8 @@ class Action:
     effects: tuple[Effect, ...]
     cost: int | float | None = None          # its (increase (total-cost) N), if any
     line: int = 0
+    # its conditional effects: (condition literals, effects), each (when C E) of the source
+    conditional: tuple[tuple[tuple[Effect, ...], tuple[Effect, ...]], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -553,12 +556,14 @@ class _DomainReader(_Reader):
         pre = keys.get(":precondition", SList(s.line))
         precondition = self.formula(pre, self.d.predicates, scope, constants, f"{what}: precondition",
                                     s.line)
+        self.conditional = []
         effects, cost = self.effects(keys.get(":effect", SList(s.line)), scope, constants, what, s.line)
         if name in self.d.actions:
             self.fail(s.line, f"action {name} is declared twice")
         if name in self.d.tasks:
             self.fail(s.line, f"{name} is both a task and an action")
-        self.d.actions[name] = Action(name, params, precondition, tuple(effects), cost, s.line)
+        self.d.actions[name] = Action(name, params, precondition, tuple(effects), cost, s.line,
+                                      tuple(self.conditional))
 
     def section_method(self, s: SList) -> None:
         self.hierarchical(s)
@@ -636,6 +641,35 @@ class _DomainReader(_Reader):
     def network(self, keys: dict, scope, constants, line: int, what: str) -> list[Atom]:
         return task_network(self, keys, lambda f, l: self.task(f, scope, constants, l, what), line, what)
 
+    def when(self, f: SList, scope, constants, what: str):
+        """A conditional effect (when C E) of PDDL: C a conjunction of literals, E effects."""
+        if self.language != "pddl" or getattr(self, "conditional", None) is None:
+            self.fail(f.line, f"{what}: unsupported: conditional effect (when ...) in HDDL "
+                              "(methods name actions, and midca splits an action by its conditions)")
+        if len(f) != 3:
+            self.fail(f.line, f"{what}: expected (when CONDITION EFFECT), found {_show(f)}")
+        condition, todo = [], [f[1]]
+        while todo:
+            c = todo.pop()
+            if isinstance(c, SList) and c.head == "and":
+                todo.extend(reversed(c[1:]))
+            elif isinstance(c, SList) and c.head == "not" and len(c) == 2 and isinstance(c[1], SList) \
+                    and c[1].head not in _NOT_ATOMS:
+                condition.append(Effect(self.atom(c[1], self.d.predicates, scope, constants,
+                                                  f"{what}: condition"), False))
+            elif isinstance(c, SList) and c.head not in _NOT_ATOMS and c.head is not None:
+                condition.append(Effect(self.atom(c, self.d.predicates, scope, constants,
+                                                  f"{what}: condition"), True))
+            else:
+                self.fail(self.line_of(c, f.line), f"{what}: unsupported: a condition of (when ...) that "
+                                                    f"is not a conjunction of literals, {_show(c)}")
+        saved, self.conditional = self.conditional, None      # no (when ...) inside a (when ...)
+        effects, cost = self.effects(f[2], scope, constants, what, f.line)
+        self.conditional = saved
+        if cost is not None:
+            self.fail(f.line, f"{what}: unsupported: a cost inside (when ...)")
+        return tuple(condition), tuple(effects)
+
     def effects(self, form, scope, constants, what: str, line: int):
         """The effect literals and the constant cost of an action's :effect."""
         effects: list[Effect] = []
@@ -656,7 +690,7 @@ class _DomainReader(_Reader):
                 effects.append(Effect(self.atom(f[1], self.d.predicates, scope, constants,
                                                 f"{what}: effect"), False))
             elif head == "when":
-                self.fail(f.line, f"{what}: unsupported: conditional effect (when ...)")
+                self.conditional.append(self.when(f, scope, constants, what))
             elif head == "forall":
                 self.fail(f.line, f"{what}: unsupported: universal effect (forall ...) in an effect")
             elif head == "increase" and len(f) == 3 and isinstance(f[1], SList) \

@@ -83,7 +83,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable
 
-from midca.errors import UsageError
+from midca.errors import Finding, KbError, UsageError
 from midca.lang import hddl
 from midca.lang.hddl import And, Atom, Equal, Exists, Forall, Imply, Not, Or, Typed
 from midca.lang.sexpr import gc_paused
@@ -410,20 +410,65 @@ def _list(items: list[str], indent: int) -> str:
     return "[ " + f",\n{pad}".join(items) + "\n" + " " * indent + "]"
 
 
+MOST_VARIANTS = 16       # operators one action with conditional effects may become
+
+
 def _operator(action: hddl.Action, names: Names, file: str) -> str:
     c = _Clause(names, file)
     guards = c.bind(action.params)
-    head = _term(atom_text(names.to_midca(action.name, "action")), [v for v, _ in guards])
+    name = atom_text(names.to_midca(action.name, "action"))
+    head = _term(name, [v for v, _ in guards])
     pre = c.conjunction([action.precondition], guards)
-    dels = _once(c.atom(e.atom) for e in action.effects if not e.positive)
-    adds = _once(c.atom(e.atom) for e in action.effects if e.positive)
     where = f"% {names.spelt(action.name)}  ({Path(file).name}:{action.line})\n"
-    pad = len("operator(")
-    text = (f"{where}operator({head},\n" + " " * pad + _list(pre, pad) + ",\n"
-            + " " * pad + _list(dels, pad) + ",\n" + " " * pad + _list(adds, pad) + ").\n")
-    if action.cost is not None:
-        text += f"cost({head}, {action.cost}).\n"
+    variants = _variants(action, file)
+    text = where
+    for condition, effects in variants:
+        vhead = head                            # one name: the conditions tell the variants apart
+        if len(variants) > 1:
+            text += "%   " + (" and ".join(("" if e.positive else "not ") + c.atom(e.atom) for e in condition)
+                              or "otherwise") + "\n"
+        vpre = pre + [c.atom(e.atom) for e in condition if e.positive] \
+            + [f"\\+ {c.atom(e.atom)}" for e in condition if not e.positive]
+        dels = _once(c.atom(e.atom) for e in effects if not e.positive)
+        adds = _once(c.atom(e.atom) for e in effects if e.positive)
+        pad = len("operator(")
+        text += (f"operator({vhead},\n" + " " * pad + _list(vpre, pad) + ",\n"
+                 + " " * pad + _list(dels, pad) + ",\n" + " " * pad + _list(adds, pad) + ").\n")
+        if action.cost is not None:
+            text += f"cost({vhead}, {action.cost}).\n"
     return text
+
+
+def _variants(action: hddl.Action, file: str) -> list[tuple[tuple, tuple]]:
+    """(extra condition literals, effects) of each operator an action becomes: one, or one
+    for each way its (when C E) effects' conditions can hold or fail.  C = l1 and ... lm fails
+    in m exclusive ways (l1 fails; l1 holds and l2 fails; ...), so the operators' conditions
+    never overlap and together cover every state."""
+    variants = [((), tuple(action.effects))]
+    for condition, effects in action.conditional:
+        ways = [(condition, effects)] + [
+            (condition[:j] + (hddl.Effect(condition[j].atom, not condition[j].positive),), ())
+            for j in range(len(condition))]
+        variants = [(_once_literals(c0 + c1), e0 + e1) for c0, e0 in variants for c1, e1 in ways
+                    if not _contradicts(c0 + c1)]
+        if len(variants) > MOST_VARIANTS:
+            raise KbError([Finding(file, action.line, f"action {action.name}: unsupported: its conditional "
+                                   f"effects would make more than {MOST_VARIANTS} operators")])
+    return variants
+
+
+def _key(e: hddl.Effect) -> tuple:
+    return e.atom.name, e.atom.args, e.positive
+
+
+def _contradicts(literals) -> bool:
+    """Some atom is both asked to hold and to fail."""
+    keys = {_key(e) for e in literals}
+    return any((name, args, not positive) in keys for name, args, positive in keys)
+
+
+def _once_literals(literals) -> tuple:
+    return tuple({_key(e): e for e in reversed(literals)}[k] for k in dict.fromkeys(map(_key, literals)))
 
 
 def _method(method: hddl.Method, names: Names, domain: hddl.Domain, file: str) -> str:
@@ -643,9 +688,10 @@ def load(domain_path: str | os.PathLike, problem_path: str | os.PathLike):
     """(Domain, Problem, Names): an HDDL/PDDL domain and problem translated into a temporary
     folder (kept while the process runs) and loaded, ready to plan for."""
     from midca.logic.domain import Domain, Problem
-    domain = hddl.read_domain(domain_path)
+    language = "pddl" if Path(domain_path).suffix.lower() == ".pddl" else "hddl"
+    domain = hddl.read_domain(domain_path, language)
     folder = Path(tempfile.mkdtemp(dir=_scratch())) / _folder_name(domain.name)
-    t = translation(domain_path, [problem_path], folder, domain=domain)
+    t = translation(domain_path, [problem_path], folder, domain=domain, language=language)
     loaded = Domain.load(folder)
     return loaded, Problem.load(t.problems[0][1]), t.names.problems[Path(problem_path).stem]
 
