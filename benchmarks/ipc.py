@@ -117,7 +117,7 @@ def verify(verifier: str | None, domain: Path, problem: Path, plan: Path, second
 
 def run_midca(domain: Path, problem: Path, name: str, args, scratch: Path) -> Outcome:
     cmd = [sys.executable, "-m", "midca", "plan", str(domain), str(problem), "--format", "ipc",
-           "--max-seconds", str(args.seconds)]
+           "--max-seconds", str(args.seconds), "--max-nodes", str(10**12)]     # only time bounds it
     seconds, done = timed(cmd, args.seconds + 30, args.memory)
     block = ipc_block(done.stdout) if done is not None else None
     if block is None:

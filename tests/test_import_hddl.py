@@ -419,7 +419,8 @@ def test_htn_methods_take_their_ordering_constraints_and_constraints(tmp_path):
     lang.translate(d, [p], tmp_path / "post")
     text = (tmp_path / "post" / "domain.pl").read_text()
     assert ("method(send(P, To), by_hand,\n"
-            "       [at(P, From), parcel(P), place(From), place(To), From \\== To],\n"
+            # the last: the precondition of sort(P), the first subtask, pulled up
+            "       [at(P, From), parcel(P), place(From), place(To), From \\== To, \\+ sorted(P)],\n"
             "       [sort(P), take(P, From), drop(P, To)]).") in text
     assert ("method(send(P, To), already_there,\n"
             "       [at(P, To), parcel(P), place(To)],\n"
@@ -675,3 +676,23 @@ def test_a_problem_of_140000_facts_translates(tmp_path):
     types = 10_000 * 2 + 8_000 * 3 + 1_000 * 3 + 1_000 * 2     # each object's type and ancestors
     assert len(problem.init) == facts + types and len(problem.tasks) == 100
     assert {"road(city_loc_9999,city_loc_12)", "vehicle(truck_999)", "locatable(truck_999)"} <= problem.init
+
+
+@pytest.mark.skipif(not SAMPLE.is_dir(), reason=f"the IPC 2020 sample is not at {SAMPLE}")
+def test_a_first_actions_precondition_binds_what_its_method_leaves_open(tmp_path):
+    # Towers' move_abstract(T1, T2) has no precondition and three open parameters; its one
+    # subtask, move, says which ring and where.  Asked first, that binds them: no search.
+    from midca.planners import Plan, Tasks, plan, validate
+    towers = SAMPLE / "Towers"
+    lang.translate(towers / "domain.hddl", [towers / "pfile_08.hddl"], tmp_path / "towers")
+    text = (tmp_path / "towers" / "domain.pl").read_text()
+    assert "method(move_abstract(T1, T2), newmethod21,\n       [ towertop(R, T1),\n" in text
+    domain = Domain.load(tmp_path / "towers")
+    try:
+        problem = Problem.load(tmp_path / "towers" / "problems" / "pfile_08.pl")
+        found = plan(domain, problem.init, Tasks(problem.tasks, goal=problem.goal))
+        assert isinstance(found, Plan) and len(found) == 2**8 - 1
+        assert validate(domain, problem.init, found.actions, problem.goal).ok
+        assert found.stats["nodes"] < 4 * len(found)       # each task decomposed once, about
+    finally:
+        domain.unload()

@@ -475,13 +475,47 @@ def _method(method: hddl.Method, names: Names, domain: hddl.Domain, file: str) -
     c = _Clause(names, file)
     guards = c.bind(method.params)
     task = c.atom(method.task, "task")
-    pre = c.conjunction([method.precondition], guards)
+    pre = c.conjunction([method.precondition, *_pulled_up(method, domain)], guards)
     subtasks = [c.atom(s, "action" if s.name in domain.actions else "task") for s in method.subtasks]
     name = atom_text(names.to_midca(method.name, "method"))
     pad = len("method(")
     return (f"% {names.spelt(method.name)}  ({Path(file).name}:{method.line})\n"
             f"method({task}, {name},\n" + " " * pad + _list(pre, pad) + ",\n"
             + " " * pad + _list(subtasks, pad) + ").\n")
+
+
+def _pulled_up(method: hddl.Method, domain: hddl.Domain) -> list:
+    """The literals of the precondition of the method's first subtask, when that is an
+    action, in the method's terms.  The action is done in the state the method is chosen
+    in, so they must hold there too; asked first, they bind parameters that would otherwise
+    range over every object of their type (Towers' move_abstract has no precondition of its
+    own and three such parameters).  An action whose precondition is more than literals
+    (a quantifier, a disjunction) gives nothing."""
+    if not method.subtasks or method.subtasks[0].name not in domain.actions:
+        return []
+    first = method.subtasks[0]
+    action = domain.actions[first.name]
+    bound = {p.name: a for p, a in zip(action.params, first.args)}
+    out, todo = [], [action.precondition] if action.precondition is not None else []
+    while todo:
+        f = todo.pop()
+        if isinstance(f, hddl.And):
+            todo.extend(reversed(f.args))
+        elif isinstance(f, hddl.Atom):
+            out.append(hddl.Atom(f.name, tuple(bound.get(x, x) for x in f.args), f.line))
+        elif isinstance(f, hddl.Equal):
+            out.append(hddl.Equal(bound.get(f.left, f.left), bound.get(f.right, f.right), f.line))
+        elif isinstance(f, hddl.Not) and isinstance(f.arg, (hddl.Atom, hddl.Equal)):
+            out.append(hddl.Not(_pulled_literal(f.arg, bound), f.line))
+        else:
+            return []
+    return out
+
+
+def _pulled_literal(f, bound: dict):
+    if isinstance(f, hddl.Atom):
+        return hddl.Atom(f.name, tuple(bound.get(x, x) for x in f.args), f.line)
+    return hddl.Equal(bound.get(f.left, f.left), bound.get(f.right, f.right), f.line)
 
 
 def _once(items: Iterable[str]) -> list[str]:
