@@ -488,8 +488,8 @@ def _pulled_up(method: hddl.Method, domain: hddl.Domain) -> list:
     """The literals of the precondition of the method's first subtask, when that is an
     action, in the method's terms.  The action is done in the state the method is chosen
     in, so they must hold there too; asked first, they bind parameters that would otherwise
-    range over every object of their type (Towers' move_abstract has no precondition of its
-    own and three such parameters).  An action whose precondition is more than literals
+    range over every object of their type (a method with no precondition of its own may
+    leave all of its action's arguments open).  An action whose precondition is more than literals
     (a quantifier, a disjunction) gives nothing."""
     if not method.subtasks or method.subtasks[0].name not in domain.actions:
         return []
