@@ -696,3 +696,17 @@ def test_a_first_actions_precondition_binds_what_its_method_leaves_open(tmp_path
         assert found.stats["nodes"] < 4 * len(found)       # each task decomposed once, about
     finally:
         domain.unload()
+
+
+@pytest.mark.skipif(not SAMPLE.is_dir(), reason=f"the IPC 2020 sample is not at {SAMPLE}")
+def test_static_preconditions_of_a_methods_later_actions_are_asked_when_it_is_chosen(tmp_path):
+    # do_mission(D, M) leaves satellite and instrument open; its last action, take_image,
+    # needs on_board(I, S) and supports(I, M), which no action changes: asked first, they
+    # choose the instrument that can take the image instead of trying each in turn.
+    satellite = SAMPLE / "Satellite-GTOHP"
+    lang.translate(satellite / "domain.hddl", [], tmp_path / "satellite")
+    text = (tmp_path / "satellite" / "domain.pl").read_text()
+    start = text.index("method(do_mission(D, M), m0_do_mission,")
+    clause = text[start:text.index(").\n", start)]
+    assert "on_board(I, S)" in clause and "supports(I, M)" in clause
+    assert "calibrated(I)" not in clause and "pointing(S, D)" not in clause     # these change

@@ -485,31 +485,50 @@ def _method(method: hddl.Method, names: Names, domain: hddl.Domain, file: str) -
 
 
 def _pulled_up(method: hddl.Method, domain: hddl.Domain) -> list:
-    """The literals of the precondition of the method's first subtask, when that is an
-    action, in the method's terms.  The action is done in the state the method is chosen
-    in, so they must hold there too; asked first, they bind parameters that would otherwise
-    range over every object of their type (a method with no precondition of its own may
-    leave all of its action's arguments open).  An action whose precondition is more than literals
-    (a quantifier, a disjunction) gives nothing."""
-    if not method.subtasks or method.subtasks[0].name not in domain.actions:
-        return []
-    first = method.subtasks[0]
-    action = domain.actions[first.name]
-    bound = {p.name: a for p, a in zip(action.params, first.args)}
-    out, todo = [], [action.precondition] if action.precondition is not None else []
+    """Literals of its actions' preconditions that must hold where the method is chosen, in
+    the method's terms: all those of its first subtask when that is an action (done in the
+    state the method is chosen in), and those over static predicates (which no action
+    changes) of its other actions.  Asked first, they bind parameters that would otherwise
+    range over every object of their type, and fail a hopeless method before its
+    decomposition is tried.  An action whose precondition is more than literals (a
+    quantifier, a disjunction) gives nothing."""
+    static = _static_predicates(domain)
+    out = []
+    for k, sub in enumerate(method.subtasks):
+        action = domain.actions.get(sub.name)
+        if action is None:
+            continue
+        bound = {p.name: a for p, a in zip(action.params, sub.args)}
+        literals = _literals(action.precondition)
+        if literals is None:
+            continue
+        for f in literals:
+            atom = f.arg if isinstance(f, hddl.Not) else f
+            if k == 0 or (isinstance(atom, hddl.Atom) and atom.name in static):
+                out.append(hddl.Not(_pulled_literal(f.arg, bound), f.line) if isinstance(f, hddl.Not)
+                           else _pulled_literal(f, bound))
+    return out
+
+
+def _literals(formula) -> list | None:
+    """The literals of a conjunction of literals, or None for any other formula."""
+    out, todo = [], [formula] if formula is not None else []
     while todo:
         f = todo.pop()
         if isinstance(f, hddl.And):
             todo.extend(reversed(f.args))
-        elif isinstance(f, hddl.Atom):
-            out.append(hddl.Atom(f.name, tuple(bound.get(x, x) for x in f.args), f.line))
-        elif isinstance(f, hddl.Equal):
-            out.append(hddl.Equal(bound.get(f.left, f.left), bound.get(f.right, f.right), f.line))
-        elif isinstance(f, hddl.Not) and isinstance(f.arg, (hddl.Atom, hddl.Equal)):
-            out.append(hddl.Not(_pulled_literal(f.arg, bound), f.line))
+        elif isinstance(f, (hddl.Atom, hddl.Equal)) or \
+                (isinstance(f, hddl.Not) and isinstance(f.arg, (hddl.Atom, hddl.Equal))):
+            out.append(f)
         else:
-            return []
+            return None
     return out
+
+
+def _static_predicates(domain: hddl.Domain) -> frozenset:
+    changed = {e.atom.name for a in domain.actions.values()
+               for e in list(a.effects) + [e for _, es in a.conditional for e in es]}
+    return frozenset(domain.predicates) - changed
 
 
 def _pulled_literal(f, bound: dict):
