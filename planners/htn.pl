@@ -38,7 +38,7 @@ impasse that names the deepest task that could not be accomplished.
 %     - follow(Actions): only decompositions whose actions are exactly
 %       Actions (texts), in order: is a given plan a decomposition of Tasks?
 %     - tree(Roots, Steps): with follow/1, check this decomposition of the
-%       plan (IPC 2020's, read by planners/ipc.py): Roots are the ids of
+%       plan (IPC 2020's, read by midca/lang/ipc.py): Roots are the ids of
 %       Tasks, Steps lists [Id, a, Action] and [Id, m, Task, Method, Children];
 %       each task must be done as its step says;
 %     - decomposition(true): Result also has `roots`, the ids of Tasks, and
@@ -281,16 +281,13 @@ seek([t(Id, T)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
 
 goal_still_reachable(M, Search, Depth, Removed, Agenda) :-
     arg(6, Search, Goal),
-    (   Goal == []
-    ->  true
-    ;   \+ ( member(A, Removed), memberchk_eq(A, Goal),
-              \+ ( member(t(_, T), Agenda), may_add(M, T, A) ) )
-    ->  true
-    ;   member(A, Removed), memberchk_eq(A, Goal),
-        \+ ( member(t(_, T), Agenda), may_add(M, T, A) ),
-        !,
-        failed(Search, Depth, goal_lost(A)),
+    (   Goal \== [],
+        member(A, Removed),
+        memberchk_eq(A, Goal),
+        \+ ( member(t(_, T), Agenda), may_add(M, T, A) )
+    ->  failed(Search, Depth, goal_lost(A)),
         fail
+    ;   true
     ).
 
 may_add(M, T, A) :-

@@ -37,7 +37,7 @@ def open_problem(domain_arg: str, problem_arg: str):
     """(Domain, Problem, names, language) for a midca domain and problem file, or for HDDL or
     PDDL files translated on the way (`names` maps the source's names to midca's)."""
     from midca.logic.domain import Domain, Problem
-    from midca.planners.ipc import SAME
+    from midca.lang.ipc import SAME
     if not Path(problem_arg).is_file():
         raise UsageError(f"no such problem file: {problem_arg}")
     domain_path = Path(domain_arg)
@@ -53,7 +53,8 @@ def open_problem(domain_arg: str, problem_arg: str):
 
 
 def run(args: argparse.Namespace) -> int:
-    from midca.planners import Limits, Plan, Tasks, ipc, plan, validate
+    from midca.lang import ipc
+    from midca.planners import Limits, Plan, Tasks, plan, validate
     if args.json:
         args.format = "json"
     if not (args.max_seconds > 0) or args.max_nodes < 1 or args.max_horizon < 0:

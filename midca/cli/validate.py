@@ -30,7 +30,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from midca.cli.plan import open_problem
-    from midca.planners import Limits, Plan, Tasks, htn, ipc, validate
+    from midca.lang import ipc
+    from midca.planners import Limits, Plan, Tasks, htn, validate
     if not (args.max_seconds > 0):
         raise UsageError("--max-seconds must be above 0")
     if not Path(args.plan).is_file():

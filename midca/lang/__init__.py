@@ -3,7 +3,9 @@
 `read_domain` and `read_problem` parse a file into dataclasses (`midca.lang.hddl`);
 `translate` writes a midca domain folder from them (`midca.lang.to_midca`, whose
 docstring gives the rules of the mapping); `load` translates into a temporary folder and
-loads the result, so that midca can plan for HDDL and PDDL problems directly:
+loads the result, so that midca can plan for HDDL and PDDL problems directly; plans
+themselves are written and read in IPC 2020's format, and the others people use, by
+`midca.lang.ipc`:
 
 ```python
 from midca import lang

@@ -136,15 +136,20 @@ class Names:
         self._written: dict[str, str] = {}                # source -> as first written
         self._bases: set[str] = set() if parent is None else set(parent._bases)
 
+    def _chain(self):
+        """This table, then its parent (the domain's, for a problem's)."""
+        table = self
+        while table is not None:
+            yield table
+            table = table.parent
+
     def to_midca(self, name: str, kind: str | None = None) -> str:
         source = name.lower()
         for k in ((kind,) if kind else KINDS):
-            table = self
-            while table is not None:
+            for table in self._chain():
                 found = table._midca.get((k, source))
                 if found is not None:
                     return found
-                table = table.parent
         return source.replace("-", "_")          # not a name of the source: the plain rule
 
     def to_source(self, name: str) -> str:
@@ -153,12 +158,7 @@ class Names:
 
     def spelt(self, source: str) -> str:
         """A source name as first written (`towerTop` for `towertop`)."""
-        table = self
-        while table is not None:
-            if source in table._written:
-                return table._written[source]
-            table = table.parent
-        return source
+        return next((t._written[source] for t in self._chain() if source in t._written), source)
 
     def __contains__(self, name: str) -> bool:
         return self._owner(name) is not None
@@ -175,19 +175,10 @@ class Names:
 
     # -- giving names out --
     def _owner(self, name: str) -> str | None:
-        table = self
-        while table is not None:
-            if name in table._source:
-                return table._source[name]
-            table = table.parent
-        return None
+        return next((t._source[name] for t in self._chain() if name in t._source), None)
 
     def _used(self, name: str) -> set:
-        table, uses = self, set()
-        while table is not None:
-            uses |= table._uses.get(name, set())
-            table = table.parent
-        return uses
+        return set().union(*(t._uses.get(name, set()) for t in self._chain()))
 
     def _assign(self, kind: str, source: str, arity: int | None, reserved) -> str:
         key = (kind, source)
@@ -281,7 +272,7 @@ def atom_text(name: str) -> str:
     """A name as a Prolog atom in a file: as it is when plain, else quoted."""
     if PLAIN.match(name) and name not in _operators():
         return name
-    return "'" + name.replace("\\", "\\\\").replace("'", "\\'") + "'"
+    return _quoted(name)
 
 
 def _quoted(text: str) -> str:

@@ -24,6 +24,7 @@ import re
 from dataclasses import dataclass
 
 from midca.errors import Finding, KbError
+from midca.lang.to_midca import atom_text
 from midca.logic import prolog
 
 
@@ -59,19 +60,9 @@ def split(texts: list[str]) -> list[tuple[str, list[str]]]:
     return [(p[0], list(p[1:])) for p in r["Ps"]]
 
 
-PLAIN = re.compile(r"[a-z][A-Za-z0-9_]*\Z")
-
-
-def quoted(name: str) -> str:
-    """A name as a Prolog atom: as it is when it can be, else in quotes."""
-    if PLAIN.match(name):
-        return name
-    return "'" + name.replace("\\", "\\\\").replace("'", "\\'") + "'"
-
-
 def join(name: str, args: list[str]) -> str:
     """midca's text of the term `name(args...)`."""
-    return quoted(name) + (f"({','.join(map(quoted, args))})" if args else "")
+    return atom_text(name) + (f"({','.join(map(atom_text, args))})" if args else "")
 
 
 def source_text(action: str, names=SAME) -> str:
