@@ -122,7 +122,8 @@ def run_node(options: NodeOptions) -> int:
 
 @contextlib.contextmanager
 def connect(options: NodeOptions | None = None):
-    """(link, alive): the agent's ROS 2 link to the robot node, and whether the node still runs.
+    """(link, alive): the agent's ROS 2 link to the robot node, and a NodeProcess: whether the
+    node still runs, and its pid.
 
     With `options`, the node is started here as `midca robot sim` (a child process, with
     midca's ROS 2 environment) and stopped on exit; without, it is one already running on
@@ -143,7 +144,7 @@ def connect(options: NodeOptions | None = None):
             with ros.started() as context:
                 link = RobotLink(context)
                 try:
-                    yield link, (lambda: child is None or child.poll() is None)
+                    yield link, NodeProcess(child)
                 except RobotLost as e:
                     if child is None or child.poll() is None:
                         raise
@@ -156,6 +157,18 @@ def connect(options: NodeOptions | None = None):
         finally:
             if child is not None:
                 _stop(child)
+
+
+class NodeProcess:
+    """Whether the robot node still runs (call it), and its pid: None for a node started
+    elsewhere, which is taken to run."""
+
+    def __init__(self, child: subprocess.Popen | None):
+        self._child = child
+        self.pid = None if child is None else child.pid
+
+    def __call__(self) -> bool:
+        return self._child is None or self._child.poll() is None
 
 
 def _stop(child: subprocess.Popen, seconds: float = 10) -> None:

@@ -5,7 +5,6 @@ import os
 import re
 import subprocess
 import time
-from pathlib import Path
 
 import pytest
 
@@ -87,20 +86,6 @@ def test_a_robot_node_that_goes_away_ends_the_run_cleanly_within_seconds(tmp_pat
     assert trace.read_text().count("\n") > 30
 
 
-def children_running(words: str) -> list[int]:
-    """The pids of this process's children whose command line has `words`."""
-    found = []
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            parent = int(stat.read_text().rsplit(")", 1)[1].split()[1])
-            command = (stat.parent / "cmdline").read_bytes().replace(b"\0", b" ").decode()
-        except (OSError, ValueError, IndexError):
-            continue                                    # gone meanwhile
-        if parent == os.getpid() and words in command:
-            found.append(int(stat.parent.name))
-    return found
-
-
 def test_a_killed_node_leaves_no_shared_memory_behind(tmp_path):
     # connect() stops the node it started; when that needs SIGKILL it removes what Fast DDS
     # left in /dev/shm.  Here the node is killed from outside, then connect() ends.
@@ -109,11 +94,11 @@ def test_a_killed_node_leaves_no_shared_memory_behind(tmp_path):
     from midca.robot.launch import NodeOptions, connect
     ros.clean_shared_memory()
     with connect(NodeOptions(max_seconds=60)) as (link, alive):
-        deadline = time.monotonic() + 30
-        while time.monotonic() < deadline and not link.client.server_is_ready():
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and alive() and not link.client.server_is_ready():
             link.spin(0.1)
-        [child] = children_running("robot sim")
-        os.kill(child, signal.SIGKILL)
+        assert link.client.server_is_ready()              # the node's segments exist
+        os.kill(alive.pid, signal.SIGKILL)
         deadline = time.monotonic() + 10
         while time.monotonic() < deadline and alive():
             time.sleep(0.05)
