@@ -220,10 +220,10 @@ def main() -> int:
             grand["problems"] += len(pairs)
             for r in rows:
                 grand[r.planner] += r.solved
+            if args.json:                        # after every domain: a long run stopped keeps its figures
+                args.json.write_text(json.dumps([asdict(o) for o in outcomes], indent=1))
     print(f"\nall: {grand['problems']} problems; solved by midca {grand['midca']}"
           + (f", by HyperTensioN {grand['HyperTensioN']}" if args.hype else ""))
-    if args.json:
-        args.json.write_text(json.dumps([asdict(o) for o in outcomes], indent=1))
     return 0
 
 
