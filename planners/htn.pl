@@ -55,7 +55,10 @@ impasse that names the deepest task that could not be accomplished.
 %   A compound task met again in the same state, before any action that
 %   changes the state was applied since it was first decomposed, is not
 %   decomposed again: it is a loop (as a left-recursive method makes, `get_to(L) -> get_to(L2),
-%   drive(L2, L)`), which could only repeat itself.
+%   drive(L2, L)`), which could only repeat itself.  And a compound task
+%   whose every decomposition failed is not tried again in the same state
+%   with the same tasks after it, as another order of the same actions
+%   reaches it (see Dead ends below).  Neither applies when following a plan.
 
 htn_plan(M, Tasks, Options, Result) :-
     must_be(list, Tasks),
@@ -71,11 +74,14 @@ plan(M, Tasks0, Options, Result) :-
     option(tree(TreeRoots, TreeSteps), Options, none),
     get_time(T0),
     Deadline is T0 + MaxSeconds,
-    Search = search(0, MaxNodes, Deadline, none, 0, Goal, Tree),
+    (   Follow0 == free, TreeRoots == none -> Memo = memo(0) ; Memo = none ),
+    Search = search(0, MaxNodes, Deadline, none, 0, Goal, Tree, Memo),
+    retractall(dead(_)),
     catch(( maplist(text_term, Tasks0, Tasks),      % tasks come from Python as text
             maplist(text_term, Goal0, Goal),
             given_tree(TreeRoots, TreeSteps, Tree),
-            subtasks(Search, root, Tasks, Agenda, Roots),
+            subtasks(Search, root, Tasks, Agenda0, Roots),
+            keyed(Search, Agenda0, [], Agenda),
             (   Follow0 == free
             ->  Follow = free
             ;   maplist(text_term, Follow0, Actions),
@@ -147,7 +153,7 @@ subtasks(Search, Parent, Tasks, Agenda, Ids) :-
     ).
 
 pairs_agenda([], [], []).
-pairs_agenda([Id|Ids], [T|Ts], [t(Id, T)|Agenda]) :-
+pairs_agenda([Id|Ids], [T|Ts], [t(Id, T, _)|Agenda]) :-
     pairs_agenda(Ids, Ts, Agenda).
 
 %   given_tree(+Roots, +Steps, -Tree): none, or tree(Roots, Assoc) of the
@@ -195,11 +201,11 @@ given_action(Search, Id, A) :-
         )
     ).
 
-%   numbered(+Tasks, +Search, -Agenda, -Ids): each task as t(Id, Task), with
-%   an id no other task of the search has.
+%   numbered(+Tasks, +Search, -Agenda, -Ids): each task as t(Id, Task, _), with
+%   an id no other task of the search has (its key is set by keyed/4).
 
 numbered([], _, [], []).
-numbered([T|Ts], Search, [t(Id, T)|Agenda], [Id|Ids]) :-
+numbered([T|Ts], Search, [t(Id, T, _)|Agenda], [Id|Ids]) :-
     arg(5, Search, Id),
     Next is Id + 1,
     nb_setarg(5, Search, Next),
@@ -208,7 +214,7 @@ numbered([T|Ts], Search, [t(Id, T)|Agenda], [Id|Ids]) :-
 %   seek(+Agenda, +M, +Search, +Depth, +Open-Hash, +Follow, -Steps, +Cost0, -Cost)
 %
 %   Depth counts the actions applied.  Open holds the ground compound tasks
-%   being decomposed (whose end marker '$end'(Key) is still on the agenda),
+%   being decomposed (whose end marker '$end'(Key, _) is still on the agenda),
 %   each with the hash of the state it was decomposed in; Hash is the hash
 %   of the state now.  Follow is `free` (planning) or follow(Actions,
 %   Pending): the actions still to match and how many primitive tasks the
@@ -230,11 +236,11 @@ seek([], M, Search, Depth, _, Follow, [], Cost, Cost) :-
     (   unmet(M, Goal, []) -> true
     ;   unmet(M, Goal, Unmet), failed(Search, Depth, goal(Unmet)), fail
     ).
-seek(['$end'(Key)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
+seek(['$end'(Key, _)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
     !,
     del_assoc(Key, Open, _, Open1),
     seek(Ts, M, Search, Depth, Open1-H, Follow, Steps, C0, C).
-seek([t(Id, T)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
+seek([t(Id, T, K)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
     tick(Search),
     (   primitive(M, T)
     ->  (   given_action(Search, Id, T), next_action(Follow, T, Follow1)
@@ -256,21 +262,79 @@ seek([t(Id, T)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
     ;   Follow == free, ground(T), get_assoc(T-H, Open, _)
     ->  failed(Search, Depth, loop(T)),
         fail
-    ;   (   given_step(Search, Id, T, Name),
-            M:'$method'(T, Name, Subtasks)
-        *-> subtasks(Search, Id, Subtasks, Agenda, Ids),
-            Steps = [m(Id, T, Name, Ids)|Steps1],
-            room_for(Follow, M, Subtasks, Follow1, Search, Depth),
-            (   Follow == free, ground(T)
-            ->  put_assoc(T-H, Open, open, Open1),
-                append(Agenda, ['$end'(T-H)|Ts], Ts1)
-            ;   Open1 = Open,
-                append(Agenda, Ts, Ts1)
-            ),
-            seek(Ts1, M, Search, Depth, Open1-H, Follow1, Steps1, C0, C)
-        ;   failed(Search, Depth, no_method(T, M)),
+    ;   integer(K)
+    ->  Node is (K * 0x9E3779B97F4A7C15 + H) /\ 0xffffffffffffff,
+        (   dead(Node)
+        ->  failed(Search, Depth, dead_end(T)),
+            fail
+        ;   decompose(Id, T, Ts, M, Search, Depth, Open-H, Follow, Steps, C0, C)
+        *-> true
+        ;   remember_dead(Search, Node),
             fail
         )
+    ;   decompose(Id, T, Ts, M, Search, Depth, Open-H, Follow, Steps, C0, C)
+    ).
+
+decompose(Id, T, Ts, M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
+    (   given_step(Search, Id, T, Name),
+        M:'$method'(T, Name, Subtasks)
+    *-> subtasks(Search, Id, Subtasks, Agenda0, Ids),
+        Steps = [m(Id, T, Name, Ids)|Steps1],
+        room_for(Follow, M, Subtasks, Follow1, Search, Depth),
+        (   Follow == free, ground(T)
+        ->  put_assoc(T-H, Open, open, Open1),
+            Rest = ['$end'(T-H, RK)|Ts],
+            agenda_key(Ts, RK)
+        ;   Open1 = Open,
+            Rest = Ts
+        ),
+        keyed(Search, Agenda0, Rest, Ts1),
+        seek(Ts1, M, Search, Depth, Open1-H, Follow1, Steps1, C0, C)
+    ;   failed(Search, Depth, no_method(T, M)),
+        fail
+    ).
+
+%   Dead ends.  When planning, a compound task whose every decomposition
+%   failed is remembered with the state and the tasks after it: met again
+%   there, by another path to the same state (two actions done in either
+%   order), it is not searched again.  The key of an agenda is a hash of
+%   its ground tasks from that one to the end (ids and end markers aside),
+%   kept with each entry so that adding subtasks costs only theirs; `none`
+%   where a task is not ground.  At most 4,000,000 dead ends are kept.
+
+:- thread_local dead/1.
+
+keyed(Search, Agenda0, Rest, Agenda) :-
+    arg(8, Search, Memo),
+    agenda_key(Rest, RK),
+    (   Memo == none
+    ->  RK0 = none
+    ;   RK0 = RK
+    ),
+    link_keys(Agenda0, RK0, _),
+    append(Agenda0, Rest, Agenda).
+
+link_keys([], K, K).
+link_keys([t(_, T, K)|Ts], K0, K) :-
+    link_keys(Ts, K0, K1),
+    (   integer(K1), ground(T)
+    ->  term_hash(T, X),
+        K is ((K1 xor X) * 0x100000001B3) /\ 0xffffffffffffff
+    ;   K = none
+    ).
+
+agenda_key([], 0).
+agenda_key([t(_, _, K)|_], K).
+agenda_key(['$end'(_, K)|_], K).
+
+remember_dead(Search, Node) :-
+    arg(8, Search, Memo),
+    arg(1, Memo, N),
+    (   N < 4000000
+    ->  assertz(dead(Node)),
+        N1 is N + 1,
+        nb_setarg(1, Memo, N1)
+    ;   true
     ).
 
 %   goal_still_reachable(+M, +Search, +Depth, +Removed, +Agenda): no atom of
@@ -284,7 +348,7 @@ goal_still_reachable(M, Search, Depth, Removed, Agenda) :-
     (   Goal \== [],
         member(A, Removed),
         memberchk_eq(A, Goal),
-        \+ ( member(t(_, T), Agenda), may_add(M, T, A) )
+        \+ ( member(t(_, T, _), Agenda), may_add(M, T, A) )
     ->  failed(Search, Depth, goal_lost(A)),
         fail
     ;   true
@@ -412,6 +476,10 @@ failure_text(failure(Depth, goal(Unmet)), Reason) :-
     atomic_list_concat(Texts, ', ', Text),
     format(string(Reason), "every decomposition tried ends with the goal unmet (after ~w actions: ~w)",
            [Depth, Text]).
+failure_text(failure(Depth, dead_end(T)), Reason) :-
+    term_text(T, TT),
+    format(string(Reason), "task ~w fails, as it did when reached before in the same state with the same tasks after it (after ~w actions)",
+           [TT, Depth]).
 failure_text(failure(Depth, loop(T)), Reason) :-
     term_text(T, TT),
     format(string(Reason), "task ~w only leads back to itself after ~w actions (a loop, not decomposed again)",

@@ -335,3 +335,27 @@ def test_asp_keeps_ground_instances_apart_that_share_a_name(tmp_path):
     assert isinstance(found, Plan), found.reason
     assert list(found.actions) == ["go(b)", "go(c)"]
     assert validate(walk, state, found.actions, ["at(c)"]).ok
+
+
+def test_a_state_reached_again_by_another_order_is_not_searched_again(tmp_path):
+    # Twelve switches turned on in any order: 12! orders, but only 2^12 states.  No order
+    # reaches the goal, so every one is tried, unless a task that failed in a state is known
+    # to fail there again.
+    (tmp_path / "switches").mkdir()
+    (tmp_path / "switches" / "domain.pl").write_text(
+        "type(switch).\npredicate(off(switch)).\npredicate(lit(switch)).\npredicate(broken).\n"
+        "predicate(done).\n"
+        "operator(turn_on(S), [off(S)], [off(S)], [lit(S)]).\n"
+        "operator(finish, [], [], [done]).\n"
+        "method(light_all, some, [off(S)], [turn_on(S), light_all]).\n"
+        "method(light_all, checked, [], [finish]).\n")
+    switches = Domain.load(tmp_path / "switches")
+    state = [f"{p}(s{i})" for i in range(12) for p in ("switch", "off")]
+    result = plan(switches, state, Tasks(["light_all"], goal=["done", "broken"]),
+                  Limits(max_seconds=600, max_nodes=10**6))
+    assert isinstance(result, Impasse) and not result.timed_out, result.reason
+    assert result.reason.startswith("every decomposition tried ends with the goal unmet")
+    assert result.stats["nodes"] <= 4 * 2**12 * 13          # a few nodes a state, not an order
+    # Solvable, the same search finds the plan.
+    found = plan(switches, state, Tasks(["light_all"], goal=["done"]))
+    assert isinstance(found, Plan) and validate(switches, state, found.actions, ["done"]).ok
