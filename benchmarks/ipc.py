@@ -117,7 +117,8 @@ def verify(verifier: str | None, domain: Path, problem: Path, plan: Path, second
 
 def run_midca(domain: Path, problem: Path, name: str, args, scratch: Path) -> Outcome:
     cmd = [sys.executable, "-m", "midca", "plan", str(domain), str(problem), "--format", "ipc",
-           "--max-seconds", str(args.seconds), "--max-nodes", str(10**12)]     # only time bounds it
+           "--max-seconds", str(args.seconds), "--max-nodes", str(10**12),     # time and memory bound it
+           "--max-stack", str(max(1.0, args.memory - 1))]
     seconds, done = timed(cmd, args.seconds + 30, args.memory)
     block = ipc_block(done.stdout) if done is not None else None
     if block is None:
@@ -126,7 +127,7 @@ def run_midca(domain: Path, problem: Path, name: str, args, scratch: Path) -> Ou
     plan = scratch / f"midca-{name}-{problem.stem}.plan"
     plan.write_text(block)
     check = subprocess.run([sys.executable, "-m", "midca", "validate", str(domain), str(problem), str(plan),
-                            "--json"], capture_output=True, text=True)
+                            "--max-stack", str(max(1.0, args.memory - 1)), "--json"], capture_output=True, text=True)
     valid = check.returncode == 0
     return Outcome("midca", name, problem.name, valid, seconds, actions_in(block), valid,
                    verify(args.verifier, domain, problem, plan, args.verify_seconds),

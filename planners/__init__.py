@@ -30,6 +30,7 @@ class Limits:
     max_seconds: float = 60.0
     max_nodes: int = 2_000_000      # HTN search nodes
     max_horizon: int = 40           # ASP plan length
+    max_stack_gb: float = 1.0       # the HTN search's Prolog stacks
 
 
 @dataclass(frozen=True)

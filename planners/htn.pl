@@ -11,7 +11,7 @@
 :- use_module(midca_pl(state), [change/5, fluent/2]).
 :- use_module(midca_pl(source), [source/5]).
 :- use_module(midca_pl(compile), [method_clause/5, domain_action/6]).
-:- use_module(midca_pl(util), [term_text/2, text_term/2, in_worker/1, message_text/2]).
+:- use_module(midca_pl(util), [term_text/2, text_term/2, in_worker/2, message_text/2]).
 
 /** <module> A SHOP2-style HTN planner over a domain module
 
@@ -33,6 +33,8 @@ impasse that names the deepest task that could not be accomplished.
 %   Options:
 %
 %     - max_nodes(N) (default 1,000,000) and max_seconds(S) (default 60);
+%     - max_stack(Bytes) (default 1 GB): the search's Prolog stacks; a
+%       search that needs more ends in an impasse (a limit, like the others);
 %     - goal(Literals): the state at the end must satisfy Literals (an HDDL
 %       problem's `:goal`); a decomposition that misses it is backtracked over;
 %     - follow(Actions): only decompositions whose actions are exactly
@@ -63,7 +65,8 @@ impasse that names the deepest task that could not be accomplished.
 htn_plan(M, Tasks, Options, Result) :-
     must_be(list, Tasks),
     must_be(list, Options),
-    in_worker(plan(M, Tasks, Options, Result)).
+    option(max_stack(Bytes), Options, 1073741824),
+    in_worker(plan(M, Tasks, Options, Result), Bytes).
 
 plan(M, Tasks0, Options, Result) :-
     option(max_nodes(MaxNodes), Options, 1000000),
@@ -98,7 +101,7 @@ plan(M, Tasks0, Options, Result) :-
                 Result0 = _{status:impasse, reason:Reason, timed_out:false}
             ) ),
           Error,
-          error_result(Error, Result0)),
+          error_result(Error, Options, Result0)),
     arg(1, Search, Nodes),
     Result = Result0.put(nodes, Nodes).
 
@@ -117,16 +120,18 @@ step_dict(m(Id, T, Name, Children), _{id:Id, task:Text, method:NameText, childre
     term_text(T, Text),
     term_text(Name, NameText).
 
-error_result(Error, _{status:impasse, reason:Reason, timed_out:Limit}) :-
+error_result(error(resource_error(_), _), Options, _{status:impasse, reason:Reason, timed_out:true}) :-
+    !,                                  % the stacks' limit: max_stack(Bytes)
+    option(max_stack(Bytes), Options, 1073741824),
+    GB is Bytes / 2**30,
+    format(string(Reason), "search limit reached: memory (~4g GB of Prolog stacks)", [GB]).
+error_result(Error, _, _{status:impasse, reason:Reason, timed_out:Limit}) :-
     error_reason(Error, Reason),
     ( Error = midca_limit(_, _) -> Limit = true ; Limit = false ).
 
 error_reason(midca_limit(What, N), Reason) :-
     !,
     format(string(Reason), "search limit reached: ~w (~w)", [What, N]).
-error_reason(error(resource_error(R), _), Reason) :-
-    !,
-    format(string(Reason), "out of resources: ~w", [R]).
 error_reason(error(syntax_error(What), _), Reason) :-
     !,
     format(string(Reason), "a task cannot be read: syntax error: ~w", [What]).
@@ -268,8 +273,7 @@ seek([t(Id, T, K)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
         ->  failed(Search, Depth, dead_end(T)),
             fail
         ;   decompose(Id, T, Ts, M, Search, Depth, Open-H, Follow, Steps, C0, C)
-        *-> true
-        ;   remember_dead(Search, Node),
+        ;   remember_dead(Search, Node),        % every decomposition failed
             fail
         )
     ;   decompose(Id, T, Ts, M, Search, Depth, Open-H, Follow, Steps, C0, C)

@@ -68,6 +68,8 @@ def test_bad_usage_exits_2_and_says_what_is_known(tmp_path):
     assert r.returncode == 2 and "no such problem file: nosuch.pl" in r.stderr
     r = midca("plan", "blocksworld", SUSSMAN, "--planner", "pddl", cwd=tmp_path)
     assert r.returncode == 2 and "invalid choice: 'pddl'" in r.stderr
+    r = midca("plan", "blocksworld", SUSSMAN, "--max-stack", "0", cwd=tmp_path)
+    assert r.returncode == 2 and "--max-stack must be above 0" in r.stderr
 
 
 def test_unknown_names_are_bad_usage_and_still_knowledge_base_errors(blocksworld):

@@ -359,3 +359,10 @@ def test_a_state_reached_again_by_another_order_is_not_searched_again(tmp_path):
     # Solvable, the same search finds the plan.
     found = plan(switches, state, Tasks(["light_all"], goal=["done"]))
     assert isinstance(found, Plan) and validate(switches, state, found.actions, ["done"]).ok
+
+
+def test_memory_limit_stops_a_search_that_only_grows(looping):
+    result = plan(looping, ["handempty"], Tasks(["deeper(0)"]),
+                  Limits(max_seconds=600, max_nodes=10**9, max_stack_gb=0.02))
+    assert isinstance(result, Impasse) and result.timed_out
+    assert result.reason == "search limit reached: memory (0.02 GB of Prolog stacks)"

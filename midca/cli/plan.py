@@ -26,6 +26,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="default: htn, or asp for a PDDL domain (it has no methods)")
     p.add_argument("--max-seconds", type=float, default=60.0, help="wall-time limit (default 60)")
     p.add_argument("--max-nodes", type=int, default=2_000_000, help="HTN search-node limit")
+    p.add_argument("--max-stack", type=float, default=1.0, metavar="GB",
+                   help="the HTN search's Prolog stacks (default 1 GB)")
     p.add_argument("--max-horizon", type=int, default=40, help="ASP plan-length limit (default 40)")
     p.add_argument("--format", choices=FORMATS, default="text",
                    help="text (default), json (for programs), or ipc: IPC 2020's plan format with "
@@ -57,14 +59,14 @@ def run(args: argparse.Namespace) -> int:
     from midca.planners import Limits, Plan, Tasks, plan, validate
     if args.json:
         args.format = "json"
-    if not (args.max_seconds > 0) or args.max_nodes < 1 or args.max_horizon < 0:
-        raise UsageError("--max-seconds and --max-nodes must be above 0, --max-horizon 0 or more")
+    if not (args.max_seconds > 0 and args.max_stack > 0) or args.max_nodes < 1 or args.max_horizon < 0:
+        raise UsageError("--max-seconds, --max-nodes and --max-stack must be above 0, --max-horizon 0 or more")
     domain, problem, names, language = open_problem(args.domain, args.problem)
     if not problem.goal and not problem.tasks:
         raise KbError(f"{args.problem}: the problem has neither a goal nor tasks")
     planner = args.planner or ("asp" if language == "pddl" else "htn")
     target = Tasks(problem.tasks, goal=problem.goal) if problem.tasks else problem.goal
-    limits = Limits(args.max_seconds, args.max_nodes, args.max_horizon)
+    limits = Limits(args.max_seconds, args.max_nodes, args.max_horizon, args.max_stack)
     result = plan(domain, problem.init, target, limits, planner=planner, decomposition=args.format == "ipc")
     found = isinstance(result, Plan)
     valid = validate(domain, problem.init, result.actions, problem.goal) if found else None

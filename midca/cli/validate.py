@@ -25,6 +25,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                                 "line, name(arg,...) or (name arg ...)")
     p.add_argument("--max-seconds", type=float, default=60.0,
                    help="wall-time limit of the search for a decomposition (default 60)")
+    p.add_argument("--max-stack", type=float, default=1.0, metavar="GB",
+                   help="the Prolog stacks of that search (default 1 GB)")
     p.add_argument("--json", action="store_true", help="print JSON for programs")
 
 
@@ -32,8 +34,8 @@ def run(args: argparse.Namespace) -> int:
     from midca.cli.plan import open_problem
     from midca.lang import ipc
     from midca.planners import Limits, Plan, Tasks, htn, validate
-    if not (args.max_seconds > 0):
-        raise UsageError("--max-seconds must be above 0")
+    if not (args.max_seconds > 0 and args.max_stack > 0):
+        raise UsageError("--max-seconds and --max-stack must be above 0")
     if not Path(args.plan).is_file():
         raise UsageError(f"no such plan file: {args.plan}")
     domain, problem, names, _ = open_problem(args.domain, args.problem)
@@ -52,7 +54,8 @@ def run(args: argparse.Namespace) -> int:
             verdict["reason"] = "the goal does not hold at the end: " + ", ".join(check.unmet)
         elif problem.tasks:
             found = htn.plan(domain, problem.init, Tasks(problem.tasks, goal=problem.goal),
-                             Limits(max_seconds=args.max_seconds, max_nodes=10**9), follow=read.actions,
+                             Limits(max_seconds=args.max_seconds, max_nodes=10**9,
+                                    max_stack_gb=args.max_stack), follow=read.actions,
                              tree=read.decomposition)
             verdict["decomposition"] = isinstance(found, Plan)
             if not isinstance(found, Plan):

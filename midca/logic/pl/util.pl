@@ -9,8 +9,10 @@
             goal_call/3,                        % +Module, +Goal, -Call
             list_goal/2,                        % +Goals, -Goal
                                                 % Threads
-            in_worker/1                         % :Goal
+            in_worker/1,                        % :Goal
+            in_worker/2                         % :Goal, +StackLimit
           ]).
+:- use_module(library(error), [must_be/2]).
 :- use_module(library(apply), [maplist/3, exclude/3]).
 :- use_module(library(lists), [append/3, member/2]).
 :- use_module(library(prolog_code), [comma_list/2]).
@@ -170,18 +172,26 @@ list_goal(Goals, Goal) :-
                  *******************************/
 
 %!  in_worker(:Goal) is semidet.
+%!  in_worker(:Goal, +StackLimit) is semidet.
 %
 %   Run Goal once in a Prolog thread of its own and take its bindings back;
 %   an error of Goal is thrown again here.  Deep searches grow Prolog's
 %   stacks many times; in janus's embedded main thread each growth is
 %   several times slower than in a thread (measured: 3.1 s against 0.5 s
-%   of stack shifts for a 10,000-block plan).
+%   of stack shifts for a 10,000-block plan).  StackLimit, in bytes, bounds
+%   the thread's stacks together (default: the process's stack_limit flag,
+%   1 GB unless changed); beyond it Goal raises a resource error.
 
-:- meta_predicate in_worker(0).
+:- meta_predicate in_worker(0), in_worker(0, +).
 
 in_worker(Goal) :-
+    current_prolog_flag(stack_limit, Limit),
+    in_worker(Goal, Limit).
+
+in_worker(Goal, Limit) :-
+    must_be(positive_integer, Limit),
     thread_self(Me),
-    thread_create(worker(Me, Goal), Id, []),
+    thread_create(worker(Me, Goal), Id, [stack_limit(Limit)]),
     thread_join(Id, _),
     thread_get_message(Me, midca_worker(Id, Outcome)),
     (   Outcome = true(Goal) -> true
