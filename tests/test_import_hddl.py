@@ -334,6 +334,58 @@ def test_forall_exists_or_and_imply_keep_their_meaning(tmp_path):
         domain.unload()
 
 
+ROOM_LAMPS = """\
+; quantifiers and a disjunction over what the actions change (on), for the ASP planner
+(define (domain lamps)
+  (:requirements :typing :negative-preconditions :universal-preconditions
+                 :existential-preconditions :disjunctive-preconditions)
+  (:types lamp room)
+  (:predicates (on ?l - lamp) (in ?l - lamp ?r - room) (key ?l - lamp) (dark ?r - room)
+               (shown ?r - room) (checked ?r - room))
+  (:action switch-on :parameters (?l - lamp) :precondition (not (on ?l)) :effect (on ?l))
+  (:action switch-off :parameters (?l - lamp) :precondition (on ?l) :effect (not (on ?l)))
+  (:action sleep :parameters (?r - room)
+    :precondition (not (exists (?l - lamp) (and (in ?l ?r) (on ?l))))
+    :effect (dark ?r))
+  (:action show :parameters (?r - room)
+    :precondition (exists (?l - lamp) (and (in ?l ?r) (or (on ?l) (key ?l))))
+    :effect (shown ?r))
+  (:action check :parameters (?r - room)
+    :precondition (forall (?l - lamp) (imply (in ?l ?r) (on ?l)))
+    :effect (checked ?r)))
+"""
+
+EVENING = """\
+(define (problem evening) (:domain lamps)
+  (:objects a b c d - lamp hall den - room)
+  (:init (in a hall) (in b hall) (in c den) (in d den) (on a) (on c) (key d))
+  (:goal (and (dark hall) (checked den) (shown hall))))
+"""
+
+
+def test_the_asp_planner_grounds_quantifiers_over_what_actions_change(tmp_path):
+    from midca.planners import Plan, plan, validate
+    d, p = write(tmp_path, "lamps.pddl", ROOM_LAMPS), write(tmp_path, "evening.pddl", EVENING)
+    lang.translate(d, [p], tmp_path / "lamps", language="pddl")
+    domain = Domain.load(tmp_path / "lamps")
+    try:
+        problem = Problem.load(tmp_path / "lamps" / "problems" / "evening.pl")
+        found = plan(domain, problem.init, problem.goal, planner="asp")
+        assert isinstance(found, Plan), found.reason
+        assert validate(domain, problem.init, found.actions, problem.goal).ok
+        # The hall shown while a is on, then a off and the hall dark; d on and the den checked.
+        assert len(found) == 5
+        steps = list(found.actions)
+        assert steps.index("show(hall)") < steps.index("switch_off(a)") < steps.index("sleep_(hall)")
+        assert steps.index("switch_on(d)") < steps.index("check(den)")
+        ok = lambda state, action: domain.apply(state, [action]).ok  # noqa: E731
+        assert not ok(problem.init, "sleep_(hall)") and ok(problem.init - {"on(a)"}, "sleep_(hall)")
+        assert ok(problem.init - {"on(c)"}, "show(den)")            # d's key is enough
+        assert not ok(problem.init - {"on(a)"}, "show(hall)")
+    finally:
+        domain.unload()
+
+
 NAMES = """\
 (define (domain Odd-Names)
   (:requirements :typing)

@@ -4,7 +4,8 @@
             changing_predicates/2               % +Module, -PIs
           ]).
 :- use_module(library(apply), [maplist/3]).
-:- use_module(library(lists), [member/2]).
+:- use_module(library(lists), [member/2, append/3]).
+:- use_module(library(prolog_code), [comma_list/2]).
 :- use_module(midca_pl(compile), [domain_action/6, owner/3]).
 :- use_module(midca_pl(state), [fluent/2, forget_state_text/1]).
 :- use_module(midca_pl(util), [term_text/2, goal_call/3, message_text/2]).
@@ -26,8 +27,11 @@ only events change is static for it.  ground_events/2 grounds the events,
 reached through operators and events together, so that an event that only
 some action enables is found too.
 
-An axiom whose truth depends on changing facts cannot be evaluated in
-advance; such an operator or event is reported, not silently
+A formula over changing facts that comes apart into literals (a
+conjunction, forall/2 over a static condition, a disjunction, a negated
+conjunction with static parts) is ground into them (formula_over/5).
+Any other axiom whose truth depends on changing facts cannot be evaluated
+in advance; such an operator or event is reported, not silently
 mistranslated.
 
 ```
@@ -129,6 +133,11 @@ closure(M, Job, Found) :-
 
 relaxed([], _, _, _, [], []).
 relaxed([L|Ls], M, Job, Owner, Pos, Neg) :-
+    Job = g(_, Ch, _),
+    formula_over(L, M, Ch, Ls, Ls1),
+    !,
+    relaxed(Ls1, M, Job, Owner, Pos, Neg).
+relaxed([L|Ls], M, Job, Owner, Pos, Neg) :-
     Job = g(_, Ch, Why),
     (   negated(L, A)
     ->  (   changing_atom(A, Ch)
@@ -154,6 +163,49 @@ relaxed([L|Ls], M, Job, Owner, Pos, Neg) :-
 
 negated(not(A), A).
 negated(\+ A, A).
+
+%   formula_over(+L, +M, +Changing, +Rest, -Literals): L is a formula over
+%   changing facts that grounds into literals, Literals with Rest after
+%   them: a conjunction into its parts; forall(C, G) whose condition C
+%   is static into G once for every solution of C; a disjunction into
+%   either side (on backtracking, the other: two instances of the
+%   action); and a negated conjunction, with S its static parts, into
+%   forall(S, the negation of the rest) (`\+ (in(X, R), on(X))`: no lamp
+%   of R is on).
+
+formula_over((A, B), _, _, Rest, [A, B|Rest]).
+formula_over((A ; B), M, Ch, Rest, [G|Rest]) :-
+    depends_on(M, (A ; B), Ch),
+    ( G = A ; G = B ).
+formula_over(forall(C, G), M, Ch, Rest, Literals) :-
+    depends_on(M, G, Ch),
+    \+ depends_on(M, C, Ch),
+    findall(G, M:C, Gs),
+    append(Gs, Rest, Literals).
+formula_over(Not, M, Ch, Rest, [forall(S, Negation)|Rest]) :-
+    negated(Not, F),
+    F = (_, _),
+    depends_on(M, F, Ch),
+    comma_list(F, Fs),
+    static_parts(Fs, M, Ch, Static, Changing),
+    Static \== [], Changing \== [],
+    comma_list(S, Static),
+    maplist(negation, Changing, Negated),
+    disjunction(Negated, Negation).
+
+static_parts([], _, _, [], []).
+static_parts([F|Fs], M, Ch, S, C) :-
+    (   depends_on(M, F, Ch)
+    ->  C = [F|C1], S = S1
+    ;   S = [F|S1], C = C1
+    ),
+    static_parts(Fs, M, Ch, S1, C1).
+
+negation(G, \+ G).
+
+disjunction([G], G) :- !.
+disjunction([G|Gs], (G ; D)) :-
+    disjunction(Gs, D).
 
 changing_atom(A, Ch) :-
     callable(A), functor(A, N, Ar), memberchk(N/Ar, Ch).
