@@ -12,13 +12,15 @@ all 24), each planner gets --seconds of wall time and --memory GB, one problem a
   a plan counts when it prints one that the verifier (lenient: it writes `-` as `_`) does
   not reject; "not verified" when there is no verifier or it ran out of time.
 
-A table per domain gives problems solved, median time and median plan length for each, and
+A table per domain gives problems solved, how many of those plans the competition's verifier
+confirmed, median time and median plan length for each, and
 the median of midca's time over HyperTensioN's on the problems both solved.  How to set up
 the peers outside this tree: benchmarks/ipc_peers.md.
 
     .venv/bin/python benchmarks/ipc.py [--root DIR]... [--domains Blocksworld-GTOHP,...]
         [--seconds 60] [--memory 8] [--hype PATH/Hype.rb] [--verifier PATH/pandaPIparser]
         [--verify-seconds 300] [--first N] [--json FILE]
+    .venv/bin/python benchmarks/ipc.py --report FILE.json...     # the tables of saved runs
 """
 from __future__ import annotations
 
@@ -164,18 +166,35 @@ def median(values) -> str:
 def table(name: str, rows: list[Outcome], total: int) -> None:
     by = {p: [r for r in rows if r.planner == p] for p in ("midca", "HyperTensioN")}
     print(f"\n{name} ({total} problems)")
-    print(f"  {'planner':<13} {'solved':>7} {'median s':>9} {'median length':>14}")
+    print(f"  {'planner':<13} {'solved':>7} {'verified':>9} {'median s':>9} {'median length':>14}")
     for planner, got in by.items():
         if not got:
             continue
         solved = [r for r in got if r.solved]
-        print(f"  {planner:<13} {len(solved):>7} {median(r.seconds for r in solved):>9} "
+        verified = sum(r.verified is True for r in solved)
+        print(f"  {planner:<13} {len(solved):>7} {verified:>9} {median(r.seconds for r in solved):>9} "
               f"{median(r.length for r in solved):>14}")
     both = {r.problem: r for r in by["midca"] if r.solved}
     ratios = [both[r.problem].seconds / r.seconds for r in by["HyperTensioN"] if r.solved and r.problem in both]
     if ratios:
         print(f"  midca / HyperTensioN time, median over {len(ratios)} problems both solved: "
               f"{statistics.median(ratios):.2f}")
+
+
+def report(files: list[Path]) -> int:
+    """The tables of saved outcomes, a domain at a time, and the totals."""
+    outcomes = [Outcome(**o) for f in files for o in json.loads(f.read_text())]
+    grand = {"midca": 0, "HyperTensioN": 0}
+    domains = sorted({o.domain for o in outcomes})
+    for name in domains:
+        rows = [o for o in outcomes if o.domain == name]
+        table(name, rows, len({o.problem for o in rows}))
+        for r in rows:
+            grand[r.planner] += r.solved
+    problems = len({(o.domain, o.problem) for o in outcomes})
+    print(f"\nall: {len(domains)} domains, {problems} problems; solved by midca {grand['midca']}, "
+          f"by HyperTensioN {grand['HyperTensioN']}")
+    return 0
 
 
 def main() -> int:
@@ -190,7 +209,12 @@ def main() -> int:
                         help="the verifier's own limit a plan (default 300: long plans take minutes)")
     parser.add_argument("--first", type=int, help="only the first N problems of each domain")
     parser.add_argument("--json", type=Path, help="write every outcome here")
+    parser.add_argument("--report", type=Path, nargs="+", metavar="JSON",
+                        help="run nothing: print the tables of outcomes saved by --json (several "
+                             "files, as from runs over parts of the track, make one report)")
     args = parser.parse_args()
+    if args.report:
+        return report(args.report)
     roots = args.root or [SAMPLE]
     if not any(r.is_dir() for r in roots):
         print(f"no domains: {', '.join(map(str, roots))} not found", file=sys.stderr)
