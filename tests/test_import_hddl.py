@@ -156,9 +156,11 @@ def test_preconditions_bind_every_variable_before_a_negation_or_comparison(sampl
 
 
 @needs_sample
-def test_a_method_parameter_only_in_subtasks_ranges_over_its_type(sample):
-    """m_deliver_ordering_0's vehicle ?v and location ?l1 appear in no precondition: every
-    vehicle and every location is an instance of the method, and nothing else."""
+def test_what_earlier_subtasks_cannot_change_is_asked_when_a_method_is_chosen(sample):
+    """m_deliver_ordering_0 (get_to(V, L1), load(V, L1, P), ...) names its vehicle and its
+    pick-up place in no precondition.  load has one method, pick_up, which needs the package
+    at L1 and room in V: no action get_to may do changes either (it moves vehicles, not
+    packages, and changes no capacity), so both are asked when deliver is chosen."""
     transport = sample["Transport"][0]
     domain = Domain.load(transport.folder)
     try:
@@ -169,9 +171,37 @@ def test_a_method_parameter_only_in_subtasks_ranges_over_its_type(sample):
     finally:
         domain.unload()
     vehicles = {a[8:-1] for a in problem.init if a.startswith("vehicle(")}
-    locations = {a[9:-1] for a in problem.init if a.startswith("location(")}
-    assert {(a["V"], a["L1"]) for a in answers} == {(v, l) for v in vehicles for l in locations}
-    assert len(answers) == len(vehicles) * len(locations) == 3
+    [where] = [a[len("at(package_0,"):-1] for a in problem.init if a.startswith("at(package_0,")]
+    assert {(a["V"], a["L1"]) for a in answers} == {(v, where) for v in vehicles}
+
+
+def test_a_method_parameter_only_in_subtasks_ranges_over_its_type(tmp_path):
+    # visit's ?via is in no precondition, and go has two methods: nothing can be pulled up,
+    # and every place is an instance of the method.
+    d = write(tmp_path, "d.hddl", """\
+(define (domain walk) (:requirements :typing :hierarchy)
+  (:types place)
+  (:predicates (at ?p - place) (seen ?p - place))
+  (:task visit :parameters (?to - place))
+  (:task go :parameters (?to - place))
+  (:method by-way-of :parameters (?to ?via - place) :task (visit ?to)
+    :ordered-subtasks (and (go ?via) (go ?to)))
+  (:method walk :parameters (?to - place) :task (go ?to) :ordered-subtasks (and (step ?to)))
+  (:method stay :parameters (?to - place) :task (go ?to) :precondition (at ?to) :ordered-subtasks (and))
+  (:action step :parameters (?to - place) :precondition (not (at ?to)) :effect (and (at ?to) (seen ?to))))
+""")
+    p = write(tmp_path, "p.hddl", """\
+(define (problem three) (:domain walk) (:objects a b c - place)
+  (:htn :ordered-subtasks (and (visit c))) (:init (at a)))
+""")
+    lang.translate(d, [p], tmp_path / "walk")
+    domain = Domain.load(tmp_path / "walk")
+    try:
+        init = Problem.load(tmp_path / "walk" / "problems" / "p.pl").init
+        answers = domain.ask(init, "method(visit(c), by_way_of, _Pre, [go(Via)|_]), maplist(call, _Pre)")
+    finally:
+        domain.unload()
+    assert sorted(a["Via"] for a in answers) == ["a", "b", "c"]
 
 
 @needs_sample

@@ -462,11 +462,14 @@ def _once_literals(literals) -> tuple:
     return tuple({_key(e): e for e in reversed(literals)}[k] for k in dict.fromkeys(map(_key, literals)))
 
 
-def _method(method: hddl.Method, names: Names, domain: hddl.Domain, file: str) -> str:
+def _method(method: hddl.Method, names: Names, domain: hddl.Domain, file: str,
+            effects: "_Effects") -> str:
     c = _Clause(names, file)
     guards = c.bind(method.params)
+    pulled, local = _pulled_up(method, domain, effects)
+    c.bind(local)                                   # exist only to be asked: no type guard
     task = c.atom(method.task, "task")
-    pre = c.conjunction([method.precondition, *_pulled_up(method, domain)], guards)
+    pre = _once(c.conjunction([method.precondition, *pulled], guards))
     subtasks = [c.atom(s, "action" if s.name in domain.actions else "task") for s in method.subtasks]
     name = atom_text(names.to_midca(method.name, "method"))
     pad = len("method(")
@@ -475,30 +478,118 @@ def _method(method: hddl.Method, names: Names, domain: hddl.Domain, file: str) -
             + " " * pad + _list(subtasks, pad) + ").\n")
 
 
-def _pulled_up(method: hddl.Method, domain: hddl.Domain) -> list:
+class _Effects:
+    """What each task of a domain may change: the effects of every action some decomposition
+    of it can reach, as (predicate, argument types) pairs."""
+
+    def __init__(self, domain: hddl.Domain):
+        self.domain = domain
+        own = {name: {(e.atom.name, tuple(self._type(a, x) for x in e.atom.args))
+                      for e in list(a.effects) + [e for _, es in a.conditional for e in es]}
+               for name, a in domain.actions.items()}
+        self.methods: dict[str, list[hddl.Method]] = {}
+        for m in domain.methods:
+            self.methods.setdefault(m.task.name, []).append(m)
+        self.changes = dict(own)
+        for name in domain.tasks:
+            self.changes.setdefault(name, set())
+        grown = True
+        while grown:                                # a fixpoint: methods may recurse
+            grown = False
+            for task, ms in self.methods.items():
+                got = self.changes.setdefault(task, set())
+                for m in ms:
+                    for sub in m.subtasks:
+                        new = self.changes.get(sub.name, set()) - got
+                        if new:
+                            got |= new
+                            grown = True
+
+    def _type(self, action: hddl.Action, term: str) -> str:
+        for p in action.params:
+            if p.name == term:
+                return p.type
+        for c in self.domain.constants:
+            if c.name == term:
+                return c.type
+        return "object"
+
+    def overlap(self, a: str, b: str) -> bool:
+        return a in self.domain.ancestors(b) or b in self.domain.ancestors(a)
+
+    def may_change(self, tasks, name: str, types: tuple[str, ...]) -> bool:
+        """Whether doing `tasks` may add or delete an atom `name` whose arguments have
+        `types`: only when some effect's argument types overlap them all."""
+        return any(p == name and all(map(self.overlap, ts, types))
+                   for t in tasks for p, ts in self.changes.get(t.name, ()))
+
+
+def _pulled_up(method: hddl.Method, domain: hddl.Domain, effects: _Effects) -> tuple[list, list]:
     """Literals of its actions' preconditions that must hold where the method is chosen, in
-    the method's terms: all those of its first subtask when that is an action (done in the
-    state the method is chosen in), and those over static predicates (which no action
-    changes) of its other actions.  Asked first, they bind parameters that would otherwise
-    range over every object of their type, and fail a hopeless method before its
-    decomposition is tried.  An action whose precondition is more than literals (a
-    quantifier, a disjunction) gives nothing."""
-    static = _static_predicates(domain)
-    out = []
+    the method's terms, with the variables they add: all those of its first subtask when that
+    is an action (done in the state the method is chosen in), and those of a later one that
+    the subtasks before it cannot change (no action they may do has an effect on that
+    predicate with arguments of overlapping types; static predicates are the case where no
+    action has).  A compound subtask with a single method whose first subtask is an action
+    (through any chain of those) counts as that action: its precondition must hold then
+    too.  Asked first, they bind parameters that would otherwise range over every object of
+    their type, and fail a hopeless method before its decomposition is tried.  An action
+    whose precondition is more than literals (a quantifier, a disjunction) gives nothing."""
+    scope = {p.name: p.type for p in method.params}
+    type_of = lambda term: scope.get(term) or next(               # noqa: E731
+        (c.type for c in domain.constants if c.name == term), "object")
+    out, local = [], []
     for k, sub in enumerate(method.subtasks):
-        action = domain.actions.get(sub.name)
-        if action is None:
+        found = _first_action(sub, domain, effects, f"{k}")
+        if found is None:
             continue
-        bound = {p.name: a for p, a in zip(action.params, sub.args)}
+        action, bound, fresh = found
         literals = _literals(action.precondition)
         if literals is None:
             continue
+        earlier = method.subtasks[:k]
         for f in literals:
             atom = f.arg if isinstance(f, hddl.Not) else f
-            if k == 0 or (isinstance(atom, hddl.Atom) and atom.name in static):
-                out.append(hddl.Not(_pulled_literal(f.arg, bound), f.line) if isinstance(f, hddl.Not)
-                           else _pulled_literal(f, bound))
-    return out
+            pulled = _pulled_literal(atom, bound)
+            new = [x for x in _terms(pulled) if x in fresh]
+            if new and (isinstance(f, hddl.Not) or isinstance(atom, hddl.Equal)):
+                continue                                # would ask an unbound variable
+            if k > 0 and (isinstance(atom, hddl.Equal) or effects.may_change(
+                    earlier, atom.name, tuple(fresh.get(x) or type_of(x) for x in pulled.args))):
+                continue
+            for x in new:
+                if all(t.name != x for t in local):
+                    local.append(hddl.Typed(x, fresh[x]))
+            out.append(hddl.Not(pulled, f.line) if isinstance(f, hddl.Not) else pulled)
+    return out, local
+
+
+def _first_action(sub: hddl.Atom, domain: hddl.Domain, effects: _Effects, tag: str):
+    """(action, its parameters' terms, the fresh variables among them with their types) of
+    the action `sub` certainly begins with: itself, or through single-method tasks; None."""
+    bound: dict[str, str] = {}
+    fresh: dict[str, str] = {}
+    seen = set()
+    while sub.name not in domain.actions:
+        methods = effects.methods.get(sub.name, [])
+        if len(methods) != 1 or sub.name in seen or not methods[0].subtasks:
+            return None
+        seen.add(sub.name)
+        m = methods[0]
+        inner = {x: (bound.get(a, a) if a.startswith("?") else a) for x, a in zip(m.task.args, sub.args)}
+        for p in m.params:
+            if p.name not in inner:                     # the method's own: unknown up here
+                inner[p.name] = f"{p.name}-{tag}-{len(fresh)}"
+                fresh[inner[p.name]] = p.type
+        bound = inner
+        first = m.subtasks[0]
+        sub = hddl.Atom(first.name, tuple(bound.get(a, a) for a in first.args), first.line)
+    action = domain.actions[sub.name]
+    return action, {p.name: a for p, a in zip(action.params, sub.args)}, fresh
+
+
+def _terms(f) -> list[str]:
+    return list(f.args) if isinstance(f, hddl.Atom) else [f.left, f.right]
 
 
 def _literals(formula) -> list | None:
@@ -514,12 +605,6 @@ def _literals(formula) -> list | None:
         else:
             return None
     return out
-
-
-def _static_predicates(domain: hddl.Domain) -> frozenset:
-    changed = {e.atom.name for a in domain.actions.values()
-               for e in list(a.effects) + [e for _, es in a.conditional for e in es]}
-    return frozenset(domain.predicates) - changed
 
 
 def _pulled_literal(f, bound: dict):
@@ -570,8 +655,9 @@ def domain_text(domain: hddl.Domain, names: Names, language: str = "hddl") -> st
         out.append("\n" + _operator(action, names, domain.file))
     if domain.methods:
         out.append("\n% --- methods, tried in this order ---\n")
+        effects = _Effects(domain)
         for method in domain.methods:
-            out.append("\n" + _method(method, names, domain, domain.file))
+            out.append("\n" + _method(method, names, domain, domain.file, effects))
     return "".join(out)
 
 
