@@ -529,6 +529,29 @@ def test_parameters_of_the_initial_network_are_bound_by_the_planner(tmp_path):
     assert midca("validate", str(d), str(p), str(tmp_path / "p2.plan")).returncode == 0
 
 
+def test_the_agent_carries_out_an_imported_problems_tasks_and_reaches_its_goal(tmp_path):
+    # The task network, with its open place, is the agent's goal: performed(send(letter, W))
+    # and at(letter, office).  The goal is achieved when the plan made for it is carried out.
+    d = write(tmp_path, "post.hddl", HTN)
+    p = write(tmp_path, "p2.hddl", """(define (problem p2) (:domain post)
+      (:objects letter - parcel home office - place)
+      (:htn :parameters (?where - place) :ordered-subtasks (and (a (send letter ?where)) (b (tidy))))
+      (:init (at letter home))
+      (:goal (at letter office)))""")
+    assert midca("import", "hddl", str(d), str(p), "-o", str(tmp_path / "post")).returncode == 0
+    r = midca("run", "--domain", str(tmp_path / "post"), "--problem", str(tmp_path / "post" / "problems" / "p2.pl"),
+              "--cycles", "8", "--trace", str(tmp_path / "t.jsonl"), "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    [formulated, achieved] = out["goals"]
+    assert formulated["op"] == "formulate" and achieved["op"] == "achieve"
+    assert achieved["goal"][1:] == ["performed(tidy)", "at(letter,office)"]
+    assert achieved["reason"].startswith("its tasks are done and the rest holds")
+    records = [json.loads(line) for line in (tmp_path / "t.jsonl").read_text().splitlines()]
+    acts = [rec["outputs"]["action"] for rec in records if rec["phase"] == "act" and rec["outputs"]["action"]]
+    assert acts == ["sort(letter)", "take(letter,home)", "drop(letter,office)"]
+
+
 def test_a_network_parameter_shared_by_two_tasks_is_refused(tmp_path):
     d = write(tmp_path, "post.hddl", HTN)
     p = write(tmp_path, "p3.hddl", """(define (problem p3) (:domain post)

@@ -140,6 +140,7 @@ def make_agent(args: argparse.Namespace, trace_out=None, robot=None):
     if robot is None:
         return Agent.for_domain(args.domain, args.strategy, args.seed, not args.no_meta, trace_out,
                                 args.planner, args.parameters, args.problem)
+    from midca.cycle.goals import task_goal
     from midca.logic.domain import Domain, Problem, resolve_domain, start_problem
     from midca.robot.world import RobotWorld
     domain = Domain.load(args.domain)
@@ -148,4 +149,4 @@ def make_agent(args: argparse.Namespace, trace_out=None, robot=None):
     world = RobotWorld(domain, start.init, link, act_wait=args.act_wait)
     world.wait_ready(alive=alive)
     return Agent(domain, world, args.strategy, not args.no_meta, args.planner, trace_out,
-                 settings=args.parameters, goal=start.goal)
+                 settings=args.parameters, goal=task_goal(start.tasks, start.goal))

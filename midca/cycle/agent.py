@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Callable, Mapping
 
-from midca.cycle.goals import GoalGraph
+from midca.cycle.goals import GoalGraph, task_goal
 from midca.cycle.memory import Memory
 from midca.cycle.meta import MetaContext, meta_phases
 from midca.cycle.meta.control import ObjectControl
@@ -34,7 +34,8 @@ class Agent:
 
     `strategy` names where goals come from (None: the domain's default); `settings` sets
     the domain's and the meta level's parameters by name; `goal` is the start problem's
-    goal, given as the schedule when the domain declares none."""
+    goal (with its tasks, as `performed(Task)` literals), given as the schedule when the
+    domain declares none."""
     domain: Domain
     world: object
     strategy: str | None = None
@@ -93,7 +94,7 @@ class Agent:
         try:
             start = Problem.load(start_problem(resolve_domain(domain), problem))
             agent = cls(d, SimWorld(d, start.init, seed), strategy, meta, planner, trace_out,
-                        settings=settings or {}, goal=start.goal)
+                        settings=settings or {}, goal=task_goal(start.tasks, start.goal))
         except Exception:
             d.unload()
             raise

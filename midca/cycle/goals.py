@@ -1,14 +1,31 @@
 """The goal graph: goals with priorities and a life cycle, every change with its reason.
 
-A goal is a tuple of literals (a conjunction).  Operations: formulate,
-select, change (transform), achieve, drop; each is logged with the cycle
-and the reason, so a user can ask why the agent wanted what it wanted.
+A goal is a tuple of literals (a conjunction).  A literal `performed(Task)`
+asks for a task to be done, as an HDDL problem's task network does: the
+HTN planner decomposes the goal's tasks (reaching its other literals on the
+way), and the task counts as done once the plan made for it has been carried
+out.  Operations: formulate, select, change (transform), achieve, drop; each
+is logged with the cycle and the reason, so a user can ask why the agent
+wanted what it wanted.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 Goal = tuple  # of literal texts
+
+PERFORMED = "performed("
+
+
+def task_goal(tasks, literals=()) -> Goal:
+    """The goal of doing `tasks` (in order) and reaching `literals`."""
+    return tuple(f"{PERFORMED}{t})" for t in tasks) + tuple(literals)
+
+
+def split(goal: Goal) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(the tasks a goal asks to perform, its other literals)."""
+    tasks = tuple(g[len(PERFORMED):-1] for g in goal if g.startswith(PERFORMED) and g.endswith(")"))
+    return tasks, tuple(g for g in goal if not (g.startswith(PERFORMED) and g.endswith(")")))
 
 
 @dataclass

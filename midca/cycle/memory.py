@@ -36,6 +36,7 @@ KEYS = [
     Key("plan_for", "plans", "the goal the stored plan is for"),
     Key("skills", "plans", "the robot skills of each remaining action ([]: the operators do it)"),
     Key("last_plan", "plans", "what the last Plan phase did: plan, impasse, timeout, kept, none"),
+    Key("performed", "plans", "the goals whose tasks are done: their plans were carried out"),
     Key("score", "evaluate", "the value of the goals achieved so far"),
     Key("tallies", "evaluate", "the domain's counters (tally/2): name -> count"),
     Key("actions", "act", "actions sent to the world"),

@@ -1,6 +1,7 @@
 """Act (γ): carry out the plan's next action; expect the state γ predicts."""
 from __future__ import annotations
 
+from midca.cycle.goals import split
 from midca.cycle.phase import Phase
 
 
@@ -14,8 +15,8 @@ class Act(Phase):
     plan no longer starts with it (the goal it served was changed or dropped): then it is
     cancelled, and the robot stops where it is."""
     name = "act"
-    reads = ("plan", "state", "actions", "skills", "acting")
-    writes = ("plan", "expected", "actions", "skills", "acting")
+    reads = ("plan", "plan_for", "state", "actions", "skills", "acting", "performed")
+    writes = ("plan", "expected", "actions", "skills", "acting", "performed")
     after = ("plan",)
 
     def run(self, mem, ctx):
@@ -47,4 +48,8 @@ class Act(Phase):
             return {"action": action, "failed": t.reason, **out}
         mem.set("plan", rest)
         mem.set("expected", t.state)
+        goal = mem.get("plan_for")
+        if not rest and goal is not None and split(goal)[0]:   # the goal's tasks are done
+            mem.set("performed", (mem.get("performed") or ()) + (goal,))
+            out["performed"] = list(goal)
         return {"action": action, **out}

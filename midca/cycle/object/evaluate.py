@@ -1,7 +1,7 @@
 """Evaluate: credit each goal that now holds, then forget it, and the plan of one that ended."""
 from __future__ import annotations
 
-from midca.cycle.goals import GoalGraph
+from midca.cycle.goals import GoalGraph, split
 from midca.cycle.phase import Phase
 
 
@@ -10,7 +10,7 @@ class Evaluate(Phase):
     (achieved_effects/3, which the agent then expects), and drop a current goal that is no
     longer pending, with its plan.  Scoring comes first: dropping forgets what was achieved."""
     name = "evaluate"
-    reads = ("state", "goals", "score", "tallies", "current")
+    reads = ("state", "goals", "score", "tallies", "current", "performed")
     writes = ("goals", "score", "tallies", "state", "expected", "current", "plan", "plan_for")
     after = ("interpret",)
 
@@ -19,7 +19,8 @@ class Evaluate(Phase):
         state = mem.get("state")
         achieved = []
         for e in graph.pending():
-            if ctx.domain.unmet(state, e.goal):
+            tasks, literals = split(e.goal)
+            if (tasks and e.goal not in (mem.get("performed") or ())) or ctx.domain.unmet(state, literals):
                 continue
             value = ctx.vocabulary.value(state, e.goal)
             mem.set("score", (mem.get("score") or 0) + value)
@@ -27,7 +28,9 @@ class Evaluate(Phase):
             for name in ctx.vocabulary.counted(state, "achieved", e.goal):
                 tallies[name] = tallies.get(name, 0) + 1
             mem.set("tallies", tallies)
-            graph.achieve(e.goal, ctx.cycle, f"holds in the state; worth {value:g}")
+            how = ("its tasks are done" + (" and the rest holds" if literals else "")) if tasks \
+                else "holds in the state"
+            graph.achieve(e.goal, ctx.cycle, f"{how}; worth {value:g}")
             achieved.append({"goal": list(e.goal), "value": value})
             state = frozenset(ctx.world.goal_achieved(e.goal))
         if achieved:                      # the world's answer to an achievement is expected
