@@ -92,7 +92,7 @@ MARK = "written by `midca import`"
 
 VOCABULARY = frozenset({
     ("type", 1), ("type", 2), ("predicate", 1), ("operator", 4), ("method", 3), ("method", 4),
-    ("cost", 2), ("event", 4), ("goal", 1), ("init", 1), ("tasks", 1), ("achieve", 1),
+    ("cost", 2), ("event", 4), ("goal", 1), ("init", 1), ("tasks", 1), ("achieve", 1), ("performed", 1),
     ("discrepancy", 2), ("discrepancy", 3), ("generate", 3), ("source_name", 2), ("source_name", 3),
     # the agent's vocabulary, and what midca keeps in a domain's module
     ("scheduled_goal", 2), ("schedule", 1), ("exogenous_goal", 2), ("learned_goal", 1),
