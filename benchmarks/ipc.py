@@ -20,7 +20,7 @@ the peers outside this tree: benchmarks/ipc_peers.md.
     .venv/bin/python benchmarks/ipc.py [--root DIR]... [--domains Blocksworld-GTOHP,...]
         [--seconds 60] [--memory 8] [--hype PATH/Hype.rb] [--verifier PATH/pandaPIparser]
         [--verify-seconds 300] [--first N] [--json FILE]
-    .venv/bin/python benchmarks/ipc.py --report FILE.json...     # the tables of saved runs
+    .venv/bin/python benchmarks/ipc.py --report FILE.json... [--markdown]   # saved runs' tables
 """
 from __future__ import annotations
 
@@ -181,20 +181,41 @@ def table(name: str, rows: list[Outcome], total: int) -> None:
               f"{statistics.median(ratios):.2f}")
 
 
-def report(files: list[Path]) -> int:
-    """The tables of saved outcomes, a domain at a time, and the totals."""
+def report(files: list[Path], markdown: bool = False) -> int:
+    """The tables of saved outcomes, a domain at a time (or one Markdown table), and the
+    totals."""
     outcomes = [Outcome(**o) for f in files for o in json.loads(f.read_text())]
     grand = {"midca": 0, "HyperTensioN": 0}
     domains = sorted({o.domain for o in outcomes})
+    if markdown:
+        print("| domain | problems | solved by midca (verified) | by HyperTensioN (verified) "
+              "| median s, midca | median s, HyperTensioN | midca / HyperTensioN, median |")
+        print("|---|---|---|---|---|---|---|")
     for name in domains:
         rows = [o for o in outcomes if o.domain == name]
-        table(name, rows, len({o.problem for o in rows}))
+        if markdown:
+            print(markdown_row(name, rows))
+        else:
+            table(name, rows, len({o.problem for o in rows}))
         for r in rows:
             grand[r.planner] += r.solved
     problems = len({(o.domain, o.problem) for o in outcomes})
     print(f"\nall: {len(domains)} domains, {problems} problems; solved by midca {grand['midca']}, "
           f"by HyperTensioN {grand['HyperTensioN']}")
     return 0
+
+
+def markdown_row(name: str, rows: list[Outcome]) -> str:
+    cells = [name, str(len({r.problem for r in rows}))]
+    solved = {p: [r for r in rows if r.planner == p and r.solved] for p in ("midca", "HyperTensioN")}
+    for planner in solved:
+        cells.append(f"{len(solved[planner])} ({sum(r.verified is True for r in solved[planner])})")
+    for planner in solved:
+        cells.append(median(r.seconds for r in solved[planner]))
+    mine = {r.problem: r.seconds for r in solved["midca"]}
+    ratios = [mine[r.problem] / r.seconds for r in solved["HyperTensioN"] if r.problem in mine]
+    cells.append(f"{statistics.median(ratios):.1f}" if ratios else "-")
+    return "| " + " | ".join(cells) + " |"
 
 
 def main() -> int:
@@ -212,9 +233,10 @@ def main() -> int:
     parser.add_argument("--report", type=Path, nargs="+", metavar="JSON",
                         help="run nothing: print the tables of outcomes saved by --json (several "
                              "files, as from runs over parts of the track, make one report)")
+    parser.add_argument("--markdown", action="store_true", help="with --report: one Markdown table")
     args = parser.parse_args()
     if args.report:
-        return report(args.report)
+        return report(args.report, args.markdown)
     roots = args.root or [SAMPLE]
     if not any(r.is_dir() for r in roots):
         print(f"no domains: {', '.join(map(str, roots))} not found", file=sys.stderr)
