@@ -7,6 +7,7 @@
 :- use_module(library(yall)).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [append/3, member/2]).
+:- use_module(library(pairs), [pairs_keys/2]).
 :- use_module(library(option), [option/3]).
 :- use_module(midca_pl(state), [change/5, fluent/2]).
 :- use_module(midca_pl(source), [source/5]).
@@ -77,9 +78,9 @@ plan(M, Tasks0, Options, Result) :-
     option(tree(TreeRoots, TreeSteps), Options, none),
     get_time(T0),
     Deadline is T0 + MaxSeconds,
-    (   Follow0 == free, TreeRoots == none -> Memo = memo(0) ; Memo = none ),
+    (   Follow0 == free, TreeRoots == none -> Memo = memo(0, []) ; Memo = none ),
     Search = search(0, MaxNodes, Deadline, none, 0, Goal, Tree, Memo),
-    retractall(dead(_)),
+    retractall(dead(_, _)),
     catch(( maplist(text_term, Tasks0, Tasks),      % tasks come from Python as text
             maplist(text_term, Goal0, Goal),
             given_tree(TreeRoots, TreeSteps, Tree),
@@ -264,17 +265,23 @@ seek([t(Id, T, K)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
         ;   failed(Search, Depth, follow(T, Follow)),
             fail
         )
-    ;   Follow == free, ground(T), get_assoc(T-H, Open, _)
-    ->  failed(Search, Depth, loop(T)),
+    ;   Follow == free, ground(T), get_assoc(T-H, Open, Opened)
+    ->  depends_on_open(Search, [(T-H)-Opened]),
+        failed(Search, Depth, loop(T)),
         fail
     ;   integer(K)
     ->  Node is (K * 0x9E3779B97F4A7C15 + H) /\ 0xffffffffffffff,
-        (   dead(Node)
-        ->  failed(Search, Depth, dead_end(T)),
+        arg(1, Search, Serial),
+        (   dead(Node, Keys),
+            still_open(Keys, Open, Refs)
+        ->  depends_on_open(Search, Refs),
+            failed(Search, Depth, dead_end(T)),
             fail
-        ;   decompose(Id, T, Ts, M, Search, Depth, Open-H, Follow, Steps, C0, C)
-        ;   remember_dead(Search, Node),        % every decomposition failed
-            fail
+        ;   enter_node(Search, Outer),
+            (   decompose(Id, T, Ts, M, Search, Depth, Open-H, Follow, Steps, C0, C)
+            ;   leave_dead(Search, Outer, Serial, Node),    % every decomposition failed
+                fail
+            )
         )
     ;   decompose(Id, T, Ts, M, Search, Depth, Open-H, Follow, Steps, C0, C)
     ).
@@ -286,7 +293,8 @@ decompose(Id, T, Ts, M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
         Steps = [m(Id, T, Name, Ids)|Steps1],
         room_for(Follow, M, Subtasks, Follow1, Search, Depth),
         (   Follow == free, ground(T)
-        ->  put_assoc(T-H, Open, open, Open1),
+        ->  arg(1, Search, Opened),                  % when: see Dead ends
+            put_assoc(T-H, Open, Opened, Open1),
             Rest = ['$end'(T-H, RK)|Ts],
             agenda_key(Ts, RK)
         ;   Open1 = Open,
@@ -305,8 +313,56 @@ decompose(Id, T, Ts, M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
 %   its ground tasks from that one to the end (ids and end markers aside),
 %   kept with each entry so that adding subtasks costs only theirs; `none`
 %   where a task is not ground.  At most 4,000,000 dead ends are kept.
+%
+%   A failure may owe something to the path that led to the task: a loop
+%   cut against a task decomposed before it (an open task outside its own
+%   search).  Each open task is kept with the node count at which it was
+%   opened, so such a cut is known; the dead end is remembered with the
+%   open tasks it depended on, and it holds again only where they are all
+%   open again (else the task is searched anew).  The second argument of
+%   memo/2 collects the open tasks (Key-Opened) that the cuts and dead
+%   ends met since the current node was entered depended on.
 
-:- thread_local dead/1.
+:- thread_local dead/2.
+
+depends_on_open(Search, Refs) :-
+    arg(8, Search, Memo),
+    (   Memo == none
+    ->  true
+    ;   arg(2, Memo, Deps0),
+        append(Refs, Deps0, Deps),
+        nb_setarg(2, Memo, Deps)
+    ).
+
+still_open([], _, []).
+still_open([Key|Keys], Open, [Key-Opened|Refs]) :-
+    get_assoc(Key, Open, Opened),
+    still_open(Keys, Open, Refs).
+
+enter_node(Search, Outer) :-
+    arg(8, Search, Memo),
+    arg(2, Memo, Outer),
+    nb_setarg(2, Memo, []).
+
+%   leave_dead(+Search, +Outer, +Serial, +Node): the node entered at count
+%   Serial failed; remember it with the open tasks from before it that its
+%   search depended on, and hand those on to the nodes around it.
+
+leave_dead(Search, Outer, Serial, Node) :-
+    arg(8, Search, Memo),
+    arg(2, Memo, Inner),
+    findall(Key-Opened, ( member(Key-Opened, Inner), Opened < Serial ), Refs0),
+    sort(Refs0, Refs),
+    pairs_keys(Refs, Keys),
+    arg(1, Memo, N),
+    (   N < 4000000
+    ->  assertz(dead(Node, Keys)),
+        N1 is N + 1,
+        nb_setarg(1, Memo, N1)
+    ;   true
+    ),
+    append(Refs, Outer, Deps),
+    nb_setarg(2, Memo, Deps).
 
 keyed(Search, Agenda0, Rest, Agenda) :-
     arg(8, Search, Memo),
@@ -330,16 +386,6 @@ link_keys([t(_, T, K)|Ts], K0, K) :-
 agenda_key([], 0).
 agenda_key([t(_, _, K)|_], K).
 agenda_key(['$end'(_, K)|_], K).
-
-remember_dead(Search, Node) :-
-    arg(8, Search, Memo),
-    arg(1, Memo, N),
-    (   N < 4000000
-    ->  assertz(dead(Node)),
-        N1 is N + 1,
-        nb_setarg(1, Memo, N1)
-    ;   true
-    ).
 
 %   goal_still_reachable(+M, +Search, +Depth, +Removed, +Agenda): no atom of
 %   the goal that the last action removed is out of reach of every task

@@ -366,3 +366,23 @@ def test_memory_limit_stops_a_search_that_only_grows(looping):
                   Limits(max_seconds=600, max_nodes=10**9, max_stack_gb=0.02))
     assert isinstance(result, Impasse) and result.timed_out
     assert result.reason == "search limit reached: memory (0.02 GB of Prolog stacks)"
+
+
+def test_a_dead_end_that_owed_its_failure_to_the_path_is_searched_again(tmp_path):
+    # trip's first method, get_to(c), fails on the goal; inside it, get_to(b) failed only
+    # because its way round (get_to(c) again) was cut as a loop of the get_to(c) around it.
+    # The second method asks get_to(b) in the same state with the same tasks after it, and
+    # there no get_to(c) is open: the way round is a plan, a -> d -> c -> b -> c.
+    (tmp_path / "roads").mkdir()
+    (tmp_path / "roads" / "domain.pl").write_text(
+        RING.split("method(get_to(L), arrived")[0]
+        + "method(get_to(L), arrived, [at(L)], []).\n"
+          "method(get_to(L), via, [road(M, L)], [get_to(M), drive(M, L)]).\n"
+          "method(trip, direct, [], [get_to(c)]).\n"
+          "method(trip, round, [], [get_to(b), drive(b, c)]).\n")
+    roads = Domain.load(tmp_path / "roads")
+    state = ["place(a)", "place(b)", "place(c)", "place(d)", "at(a)",
+             "road(a,d)", "road(d,c)", "road(c,b)", "road(b,c)"]
+    result = plan(roads, state, Tasks(["trip"], goal=["visited(b)", "at(c)"]))
+    assert isinstance(result, Plan), result.reason
+    assert list(result.actions) == ["drive(a,d)", "drive(d,c)", "drive(c,b)", "drive(b,c)"]
