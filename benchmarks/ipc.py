@@ -131,6 +131,9 @@ def run_midca(domain: Path, problem: Path, name: str, args, scratch: Path) -> Ou
     check = subprocess.run([sys.executable, "-m", "midca", "validate", str(domain), str(problem), str(plan),
                             "--max-stack", str(max(1.0, args.memory - 1)), "--json"], capture_output=True, text=True)
     valid = check.returncode == 0
+    if valid and seconds > args.seconds:         # its search stops in time, the rest may not
+        return Outcome("midca", name, problem.name, False, seconds, actions_in(block), valid,
+                       note=f"a plan, but after {seconds:.1f} s")
     return Outcome("midca", name, problem.name, valid, seconds, actions_in(block), valid,
                    verify(args.verifier, domain, problem, plan, args.verify_seconds),
                    "" if valid else check.stdout.strip()[:160])
@@ -181,10 +184,13 @@ def table(name: str, rows: list[Outcome], total: int) -> None:
               f"{statistics.median(ratios):.2f}")
 
 
-def report(files: list[Path], markdown: bool = False) -> int:
+def report(files: list[Path], markdown: bool = False, seconds: float | None = None) -> int:
     """The tables of saved outcomes, a domain at a time (or one Markdown table), and the
-    totals."""
+    totals; with `seconds`, a plan found later than that counts as none."""
     outcomes = [Outcome(**o) for f in files for o in json.loads(f.read_text())]
+    for o in outcomes:
+        if seconds is not None and o.solved and o.seconds > seconds:
+            o.solved = False
     grand = {"midca": 0, "HyperTensioN": 0}
     domains = sorted({o.domain for o in outcomes})
     if markdown:
@@ -233,10 +239,12 @@ def main() -> int:
     parser.add_argument("--report", type=Path, nargs="+", metavar="JSON",
                         help="run nothing: print the tables of outcomes saved by --json (several "
                              "files, as from runs over parts of the track, make one report)")
-    parser.add_argument("--markdown", action="store_true", help="with --report: one Markdown table")
+    parser.add_argument("--markdown", action="store_true", help="with --report: one Markdown table "
+                        "(and with --seconds, a plan found after that counts as none)")
     args = parser.parse_args()
     if args.report:
-        return report(args.report, args.markdown)
+        return report(args.report, args.markdown,
+                      args.seconds if "--seconds" in sys.argv else None)
     roots = args.root or [SAMPLE]
     if not any(r.is_dir() for r in roots):
         print(f"no domains: {', '.join(map(str, roots))} not found", file=sys.stderr)
