@@ -21,6 +21,7 @@ the peers outside this tree: benchmarks/ipc_peers.md.
         [--seconds 60] [--memory 8] [--hype PATH/Hype.rb] [--verifier PATH/pandaPIparser]
         [--verify-seconds 300] [--first N] [--json FILE]
     .venv/bin/python benchmarks/ipc.py --report FILE.json... [--markdown]   # saved runs' tables
+    .venv/bin/python benchmarks/ipc.py --again FILE.json... --root DIR     # midca's plans again
 """
 from __future__ import annotations
 
@@ -211,6 +212,25 @@ def report(files: list[Path], markdown: bool = False, seconds: float | None = No
     return 0
 
 
+def again(args) -> int:
+    """midca again on each problem it solved in saved runs; prints those no longer solved."""
+    solved = [Outcome(**o) for f in args.again for o in json.loads(f.read_text())]
+    solved = [o for o in solved if o.planner == "midca" and o.solved]
+    folders = {f.name: f for root in args.root or [SAMPLE] for f in root.iterdir() if f.is_dir()}
+    scratch = Path("/tmp/midca-ipc-bench")
+    scratch.mkdir(exist_ok=True)
+    args.verifier = None
+    lost = 0
+    for o in solved:
+        pair = next(pr for pr in problems_of(folders[o.domain]) if pr[1].name == o.problem)
+        got = run_midca(*pair, o.domain, args, scratch)
+        if not got.solved:
+            lost += 1
+            print(f"  {o.domain} {o.problem}: no longer solved ({got.note})", flush=True)
+    print(f"again: {len(solved) - lost} of the {len(solved)} problems still solved")
+    return 0
+
+
 def markdown_row(name: str, rows: list[Outcome]) -> str:
     cells = [name, str(len({r.problem for r in rows}))]
     solved = {p: [r for r in rows if r.planner == p and r.solved] for p in ("midca", "HyperTensioN")}
@@ -239,9 +259,14 @@ def main() -> int:
     parser.add_argument("--report", type=Path, nargs="+", metavar="JSON",
                         help="run nothing: print the tables of outcomes saved by --json (several "
                              "files, as from runs over parts of the track, make one report)")
+    parser.add_argument("--again", type=Path, nargs="+", metavar="JSON",
+                        help="run midca alone on the problems it solved in these saved runs, "
+                             "with --root and --seconds: after a change, are they still solved?")
     parser.add_argument("--markdown", action="store_true", help="with --report: one Markdown table "
                         "(and with --seconds, a plan found after that counts as none)")
     args = parser.parse_args()
+    if args.again:
+        return again(args)
     if args.report:
         return report(args.report, args.markdown,
                       args.seconds if "--seconds" in sys.argv else None)
