@@ -330,9 +330,21 @@ depends_on_open(Search, Refs) :-
     (   Memo == none
     ->  true
     ;   arg(2, Memo, Deps0),
-        append(Refs, Deps0, Deps),
-        nb_setarg(2, Memo, Deps)
+        new_refs(Refs, Deps0, New),
+        (   New == []
+        ->  true                            % known already: nothing to copy
+        ;   append(New, Deps0, Deps),
+            nb_setarg(2, Memo, Deps)
+        )
     ).
+
+new_refs([], _, []).
+new_refs([R|Rs], Known, New) :-
+    (   memberchk(R, Known)
+    ->  New = New1
+    ;   New = [R|New1]
+    ),
+    new_refs(Rs, Known, New1).
 
 still_open([], _, []).
 still_open([Key|Keys], Open, [Key-Opened|Refs]) :-
@@ -361,7 +373,8 @@ leave_dead(Search, Outer, Serial, Node) :-
         nb_setarg(1, Memo, N1)
     ;   true
     ),
-    append(Refs, Outer, Deps),
+    new_refs(Refs, Outer, New),
+    append(New, Outer, Deps),
     nb_setarg(2, Memo, Deps).
 
 keyed(Search, Agenda0, Rest, Agenda) :-
