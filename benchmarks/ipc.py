@@ -22,6 +22,7 @@ the peers outside this tree: benchmarks/ipc_peers.md.
         [--verify-seconds 300] [--first N] [--json FILE]
     .venv/bin/python benchmarks/ipc.py --report FILE.json... [--markdown]   # saved runs' tables
     .venv/bin/python benchmarks/ipc.py --again FILE.json... --root DIR     # midca's plans again
+    .venv/bin/python benchmarks/ipc.py --translate --root DIR              # translate them all
 """
 from __future__ import annotations
 
@@ -212,6 +213,28 @@ def report(files: list[Path], markdown: bool = False, seconds: float | None = No
     return 0
 
 
+def translate_all(roots: list[Path]) -> int:
+    """Read and translate each problem of every domain found (into a scratch folder)."""
+    import shutil
+    import tempfile
+    from midca import lang
+    started, done, failed = time.perf_counter(), 0, 0
+    for root in roots:
+        for folder in sorted(p for p in root.iterdir() if p.is_dir()):
+            for domain, problem in problems_of(folder):
+                out = Path(tempfile.mkdtemp())
+                try:
+                    lang.translate(domain, [problem], out / "domain")
+                    done += 1
+                except Exception as e:                      # noqa: BLE001 -- reported, and on
+                    failed += 1
+                    print(f"  {folder.name} {problem.name}: {str(e)[:300]}", flush=True)
+                finally:
+                    shutil.rmtree(out)
+    print(f"translated {done} problems, {failed} failed, in {time.perf_counter() - started:.0f} s")
+    return 0
+
+
 def again(args) -> int:
     """midca again on each problem it solved in saved runs; prints those no longer solved."""
     solved = [Outcome(**o) for f in args.again for o in json.loads(f.read_text())]
@@ -259,6 +282,9 @@ def main() -> int:
     parser.add_argument("--report", type=Path, nargs="+", metavar="JSON",
                         help="run nothing: print the tables of outcomes saved by --json (several "
                              "files, as from runs over parts of the track, make one report)")
+    parser.add_argument("--translate", action="store_true",
+                        help="plan nothing: read and translate every problem of the roots, in this "
+                             "process, and say which fail and how long it took")
     parser.add_argument("--again", type=Path, nargs="+", metavar="JSON",
                         help="run midca alone on the problems it solved in these saved runs, "
                              "with --root and --seconds: after a change, are they still solved?")
@@ -267,6 +293,8 @@ def main() -> int:
     args = parser.parse_args()
     if args.again:
         return again(args)
+    if args.translate:
+        return translate_all(args.root or [SAMPLE])
     if args.report:
         return report(args.report, args.markdown,
                       args.seconds if "--seconds" in sys.argv else None)
