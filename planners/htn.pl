@@ -221,8 +221,9 @@ numbered([T|Ts], Search, [t(Id, T, _)|Agenda], [Id|Ids]) :-
 %
 %   Depth counts the actions applied.  Open holds the ground compound tasks
 %   being decomposed (whose end marker '$end'(Key, _) is still on the agenda),
-%   each with the hash of the state it was decomposed in; Hash is the hash
-%   of the state now.  Follow is `free` (planning) or follow(Actions,
+%   keyed Task-StateHash (the hash of the state it was decomposed in), its
+%   value the node count when it was opened; Hash is the hash of the state
+%   now.  Follow is `free` (planning) or follow(Actions,
 %   Pending): the actions still to match and how many primitive tasks the
 %   agenda holds.
 %
