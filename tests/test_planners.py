@@ -27,6 +27,13 @@ def checked(domain, state, goal, result):
     return v.transition.state
 
 
+def written_domain(tmp_path, name: str, text: str) -> Domain:
+    """The domain of one domain.pl file with `text`, in a folder `name` of tmp_path."""
+    (tmp_path / name).mkdir()
+    (tmp_path / name / "domain.pl").write_text(text)
+    return Domain.load(tmp_path / name)
+
+
 @pytest.mark.parametrize("planner", ["htn", "asp"])
 def test_arsonist_tower_goals_give_the_reference_plans(arsonist, planner):
     state = Problem.load(START).init
@@ -307,14 +314,12 @@ def test_following_a_plan_says_whether_it_is_a_decomposition_of_the_tasks(ring):
 def test_a_goal_atom_lost_for_good_ends_the_decomposition_there(tmp_path):
     # Spending the coin removes a goal atom that no task left can add back: a dead end found
     # at the action, not after the tasks (where the goal check would find it too, later).
-    (tmp_path / "coin").mkdir()
-    (tmp_path / "coin" / "domain.pl").write_text(
+    coin = written_domain(tmp_path, "coin",
         "type(thing).\npredicate(have(thing)).\npredicate(bought(thing)).\n"
         "operator(spend(X), [have(X)], [have(X)], [bought(X)]).\n"
         "operator(wait, [], [], []).\n"
         "method(shop(X), [], [spend(X), errands]).\n"
         "method(errands, [], [wait, wait]).\n")
-    coin = Domain.load(tmp_path / "coin")
     result = plan(coin, ["thing(coin)", "have(coin)"], Tasks(["shop(coin)"], goal=["have(coin)"]))
     assert isinstance(result, Impasse) and not result.timed_out
     assert result.reason.startswith("every decomposition tried loses the goal's have(coin) for good "
@@ -325,11 +330,9 @@ def test_a_goal_atom_lost_for_good_ends_the_decomposition_there(tmp_path):
 def test_asp_keeps_ground_instances_apart_that_share_a_name(tmp_path):
     # go(To) binds From in its precondition: go(c) from a and go(c) from b are two actions,
     # with their own preconditions and effects, though one name.
-    (tmp_path / "walk").mkdir()
-    (tmp_path / "walk" / "domain.pl").write_text(
+    walk = written_domain(tmp_path, "walk",
         "type(place).\npredicate(at(place)).\npredicate(road(place, place)).\n"
         "operator(go(To), [at(From), road(From, To)], [at(From)], [at(To)]).\n")
-    walk = Domain.load(tmp_path / "walk")
     state = ["place(a)", "place(b)", "place(c)", "at(a)", "road(a,b)", "road(b,c)"]
     found = plan(walk, state, ["at(c)"], planner="asp")
     assert isinstance(found, Plan), found.reason
@@ -341,15 +344,13 @@ def test_a_state_reached_again_by_another_order_is_not_searched_again(tmp_path):
     # Twelve switches turned on in any order: 12! orders, but only 2^12 states.  No order
     # reaches the goal, so every one is tried, unless a task that failed in a state is known
     # to fail there again.
-    (tmp_path / "switches").mkdir()
-    (tmp_path / "switches" / "domain.pl").write_text(
+    switches = written_domain(tmp_path, "switches",
         "type(switch).\npredicate(off(switch)).\npredicate(lit(switch)).\npredicate(broken).\n"
         "predicate(done).\n"
         "operator(turn_on(S), [off(S)], [off(S)], [lit(S)]).\n"
         "operator(finish, [], [], [done]).\n"
         "method(light_all, some, [off(S)], [turn_on(S), light_all]).\n"
         "method(light_all, checked, [], [finish]).\n")
-    switches = Domain.load(tmp_path / "switches")
     state = [f"{p}(s{i})" for i in range(12) for p in ("switch", "off")]
     result = plan(switches, state, Tasks(["light_all"], goal=["done", "broken"]),
                   Limits(max_seconds=600, max_nodes=10**6))
@@ -373,14 +374,12 @@ def test_a_dead_end_that_owed_its_failure_to_the_path_is_searched_again(tmp_path
     # because its way round (get_to(c) again) was cut as a loop of the get_to(c) around it.
     # The second method asks get_to(b) in the same state with the same tasks after it, and
     # there no get_to(c) is open: the way round is a plan, a -> d -> c -> b -> c.
-    (tmp_path / "roads").mkdir()
-    (tmp_path / "roads" / "domain.pl").write_text(
+    roads = written_domain(tmp_path, "roads",
         RING.split("method(get_to(L), arrived")[0]
         + "method(get_to(L), arrived, [at(L)], []).\n"
           "method(get_to(L), via, [road(M, L)], [get_to(M), drive(M, L)]).\n"
           "method(trip, direct, [], [get_to(c)]).\n"
           "method(trip, round, [], [get_to(b), drive(b, c)]).\n")
-    roads = Domain.load(tmp_path / "roads")
     state = ["place(a)", "place(b)", "place(c)", "place(d)", "at(a)",
              "road(a,d)", "road(d,c)", "road(c,b)", "road(b,c)"]
     result = plan(roads, state, Tasks(["trip"], goal=["visited(b)", "at(c)"]))
