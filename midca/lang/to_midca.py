@@ -506,13 +506,7 @@ class _Effects:
                             grown = True
 
     def _type(self, action: hddl.Action, term: str) -> str:
-        for p in action.params:
-            if p.name == term:
-                return p.type
-        for c in self.domain.constants:
-            if c.name == term:
-                return c.type
-        return "object"
+        return _type_of(term, action.params, self.domain)
 
     def overlap(self, a: str, b: str) -> bool:
         return a in self.domain.ancestors(b) or b in self.domain.ancestors(a)
@@ -535,9 +529,7 @@ def _pulled_up(method: hddl.Method, domain: hddl.Domain, effects: _Effects) -> t
     too.  Asked first, they bind parameters that would otherwise range over every object of
     their type, and fail a hopeless method before its decomposition is tried.  An action
     whose precondition is more than literals (a quantifier, a disjunction) gives nothing."""
-    scope = {p.name: p.type for p in method.params}
-    type_of = lambda term: scope.get(term) or next(               # noqa: E731
-        (c.type for c in domain.constants if c.name == term), "object")
+    type_of = lambda term: _type_of(term, method.params, domain)     # noqa: E731
     out, local = [], []
     for k, sub in enumerate(method.subtasks):
         found = _first_action(sub, domain, effects, f"{k}")
@@ -562,6 +554,11 @@ def _pulled_up(method: hddl.Method, domain: hddl.Domain, effects: _Effects) -> t
                     local.append(hddl.Typed(x, fresh[x]))
             out.append(hddl.Not(pulled, f.line) if isinstance(f, hddl.Not) else pulled)
     return out, local
+
+
+def _type_of(term: str, params, domain: hddl.Domain) -> str:
+    """The type of a parameter among `params` or of a constant; `object` for any other."""
+    return next((t.type for t in (*params, *domain.constants) if t.name == term), "object")
 
 
 def _first_action(sub: hddl.Atom, domain: hddl.Domain, effects: _Effects, tag: str):
