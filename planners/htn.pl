@@ -266,7 +266,7 @@ seek([t(Id, T, K)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
         ;   failed(Search, Depth, follow(T, Follow)),
             fail
         )
-    ;   Follow == free, ground(T), get_assoc(T-H, Open, Opened)
+    ;   Follow == free, over_objects(T), get_assoc(T-H, Open, Opened)
     ->  depends_on_open(Search, [(T-H)-Opened]),
         failed(Search, Depth, loop(T)),
         fail
@@ -293,7 +293,7 @@ decompose(Id, T, Ts, M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
     *-> subtasks(Search, Id, Subtasks, Agenda0, Ids),
         Steps = [m(Id, T, Name, Ids)|Steps1],
         room_for(Follow, M, Subtasks, Follow1, Search, Depth),
-        (   Follow == free, ground(T)
+        (   Follow == free, over_objects(T)
         ->  arg(1, Search, Opened),                  % when: see Dead ends
             put_assoc(T-H, Open, Opened, Open1),
             Rest = ['$end'(T-H, RK)|Ts],
@@ -391,11 +391,23 @@ keyed(Search, Agenda0, Rest, Agenda) :-
 link_keys([], K, K).
 link_keys([t(_, T, K)|Ts], K0, K) :-
     link_keys(Ts, K0, K1),
-    (   integer(K1), ground(T)
+    (   integer(K1), over_objects(T)
     ->  term_hash(T, X),
         K is ((K1 xor X) * 0x100000001B3) /\ 0xffffffffffffff
     ;   K = none
     ).
+
+%   over_objects(+Task): every argument of Task is atomic, as an HDDL task's
+%   objects are.  Only such tasks are checked for loops and remembered as
+%   dead ends: a task that carries data (a list, an assoc, as procedural
+%   methods pass from one step to the next) would cost its size to hash at
+%   every node, and such methods seldom go round a loop.
+
+over_objects(T) :-
+    atom(T), !.
+over_objects(T) :-
+    compound(T),
+    \+ ( arg(_, T, A), \+ atomic(A) ).
 
 agenda_key([], 0).
 agenda_key([t(_, _, K)|_], K).

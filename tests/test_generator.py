@@ -55,3 +55,11 @@ def test_states_are_drawn_uniformly(blocksworld):
     counts = Counter(draws)
     assert len(counts) == 13
     assert all(140 <= n <= 260 for n in counts.values()), counts     # 200 expected each
+
+
+def test_thirty_thousand_blocks_have_about_as_many_towers_as_a_uniform_state_should(blocksworld):
+    # Exact Lah numbers of 30,000 blocks overflowed the stacks; a uniform state of N blocks
+    # has about sqrt(N) towers (173 here): a wrong weighting gives hundreds or thousands more.
+    init, goal = random_problem(blocksworld, 30000, 5)
+    assert len(towers(init)) in range(100, 260)
+    assert sum(a.startswith("ontable(") for a in goal) in range(100, 260)

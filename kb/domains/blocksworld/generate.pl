@@ -6,9 +6,12 @@ revisited", 2001): Init is the first, Goal the on/ontable atoms of the
 second.  The caller seeds the random generator.
 
 A state is a set of towers.  The number of states of N blocks with K towers
-is the Lah number L(N,K) = C(N-1,K-1) N!/K!, so K is drawn with that weight
-(exactly, with big integers); a uniformly random permutation cut at K-1
-uniformly chosen places then gives each K-tower state with equal chance.
+is the Lah number L(N,K) = C(N-1,K-1) N!/K!, so K is drawn with that weight;
+a uniformly random permutation cut at K-1 uniformly chosen places then gives
+each K-tower state with equal chance.  The weights are taken relative to the
+largest one, in floating point: L(N,K) has hundreds of thousands of digits
+at 100,000 blocks, while the weights that are not below 1e-300 of the
+largest all lie within a few thousand of it.
 */
 :- use_module(library(random)).
 
@@ -28,29 +31,34 @@ generate(N, Init, Goal) :-
 %   Towers lists each tower bottom first.
 random_state(Blocks, Towers) :-
     length(Blocks, N),
-    lah_numbers(N, Weights),
+    lah_weights(N, Weights),
     sum_list(Weights, Total),
-    R is random(Total),
+    R is random_float * Total,
     pick(Weights, 1, R, K),
     random_permutation(Blocks, Perm),
     K1 is K - 1, N1 is N - 1,
     (   K1 =:= 0 -> Cuts = [] ; randset(K1, N1, Cuts) ),
     cut(Perm, 0, Cuts, Towers).
 
-%   lah_numbers(+N, -Ls): [L(N,1), ..., L(N,N)], L(N,K+1) = L(N,K) (N-K) / (K (K+1)).
-lah_numbers(N, [L1|Ls]) :-
-    numlist(1, N, Fs),
-    foldl([F, P0, P]>>(P is P0 * F), Fs, 1, L1),     % N!
-    lah_rest(1, N, L1, Ls).
+%   lah_weights(+N, -Ws): [L(N,1), ..., L(N,N)] divided by their largest,
+%   from L(N,K+1) = L(N,K) (N-K) / (K (K+1)): the ratio falls with K, so
+%   the largest is where it drops below 1.  Logarithms keep every weight
+%   in range; those below 1e-300 of the largest are 0.
+lah_weights(N, Ws) :-
+    lah_logs(1, N, 0.0, Logs),
+    max_list(Logs, Max),
+    maplist([L, W]>>( D is L - Max, ( D < -690 -> W = 0.0 ; W is exp(D) ) ), Logs, Ws).
 
-lah_rest(N, N, _, []) :- !.
-lah_rest(K, N, LK, [LK1|Ls]) :-
-    LK1 is LK * (N - K) // (K * (K + 1)),
-    K1 is K + 1,
-    lah_rest(K1, N, LK1, Ls).
+lah_logs(K, N, Log, [Log|Logs]) :-
+    (   K =:= N
+    ->  Logs = []
+    ;   Log1 is Log + log(N - K) - log(K * (K + 1)),
+        K1 is K + 1,
+        lah_logs(K1, N, Log1, Logs)
+    ).
 
 pick([W|Ws], K, R, Pick) :-
-    (   R < W -> Pick = K ; R1 is R - W, K1 is K + 1, pick(Ws, K1, R1, Pick) ).
+    (   ( R < W ; Ws == [] ) -> Pick = K ; R1 is R - W, K1 is K + 1, pick(Ws, K1, R1, Pick) ).
 
 %   cut(+List, +Pos, +Cuts, -Pieces): split List after the positions in Cuts.
 cut(List, _, [], [List]) :- !.
