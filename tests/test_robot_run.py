@@ -174,3 +174,49 @@ def test_the_same_seed_gives_the_same_run_on_the_robot_with_noise_and_drops(tmp_
     drops = [rec for rec in records if rec["phase"] == "interpret" and rec["level"] == "object"
              and rec["outputs"]["discrepancy"]]
     assert drops and summary["towers"] >= 1                   # something to repeat: drops, towers
+
+
+def test_a_dropped_goal_cancels_the_skill_under_way_on_the_node_and_the_arm_stops(arsonist):
+    # Act against the real node (a quarter of real time, so a skill is caught halfway): the
+    # plan it was carrying out is dropped, the skill is cancelled, and the arm holds still.
+    from sensor_msgs.msg import JointState
+    from midca.cycle.agent import Agent
+    from midca.cycle.object.act import Act
+    from midca.logic.domain import Problem
+    from midca.robot.launch import NodeOptions, connect
+    from midca.robot.world import RobotWorld
+    start = Problem.load(arsonist.folder / "problems" / "start.pl").init
+    with connect(NodeOptions(pace=0.25, max_seconds=120)) as (link, alive):
+        joints: dict = {}
+        link.node.create_subscription(JointState, "/robot/joint_states",
+                                      lambda m: joints.update(zip(m.name, m.position)), 10)
+        world = RobotWorld(arsonist, start, link, act_wait=0.2)
+        world.wait_ready(60, alive)
+
+        def arm_after(seconds: float) -> dict:
+            deadline = time.monotonic() + seconds
+            while time.monotonic() < deadline:
+                world.receive()
+                time.sleep(0.01)
+            return {k: v for k, v in joints.items() if k.startswith(("left_", "right_"))}
+
+        def moved(a: dict, b: dict) -> float:
+            return max(abs(a[k] - b[k]) for k in a)
+
+        agent = Agent(arsonist, world, strategy="exogenous", meta=False)
+        act, view = Act(), lambda: agent.memory.view(Act.reads, Act.writes)
+        agent.memory.set("plan", ["unstack(d,b)", "putdown(d)"])
+        assert act.run(view(), agent.ctx) == {"action": "unstack(d,b)", "under_way": True}
+        before = arm_after(0.5)
+        assert moved(before, arm_after(0.5)) > 0.002, "the arm is not moving yet"
+        agent.memory.set("plan", [])                            # its goal was dropped
+        assert act.run(view(), agent.ctx)["cancelled"] == "unstack(d,b)"
+        results = []
+        deadline = time.monotonic() + 20
+        while not results and time.monotonic() < deadline:
+            results = world.receive().get("/robot/skill/result", [])
+            time.sleep(0.01)
+        assert [(r["skill"], r["success"]) for r in results] == [("reach_above", False)]
+        assert results[0]["reason"].startswith("cancelled")
+        stopped = arm_after(0.3)
+        assert moved(stopped, arm_after(1.0)) < 0.005                # held where it was

@@ -154,6 +154,6 @@ def report() -> list[tuple[str, str, str]]:
     rows += _ros()
     test_reader = _module("cyclonedds", "cyclonedds")     # the tests' plain DDS reader only
     rows.append(("cyclonedds", f"{test_reader[1]} (for the tests)" if not test_reader[2]
-                 else "absent (for the tests only: scripts/setup.sh --tests)", ""))
+                 else "absent (for the tests only; scripts/setup.sh installs it)", ""))
     rows += _robot_options()
     return rows
