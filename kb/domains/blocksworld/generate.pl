@@ -47,7 +47,11 @@ random_state(Blocks, Towers) :-
 lah_weights(N, Ws) :-
     lah_logs(1, N, 0.0, Logs),
     max_list(Logs, Max),
-    maplist([L, W]>>( D is L - Max, ( D < -690 -> W = 0.0 ; W is exp(D) ) ), Logs, Ws).
+    maplist(relative_weight(Max), Logs, Ws).
+
+relative_weight(Max, Log, W) :-
+    D is Log - Max,
+    (   D < -690 -> W = 0.0 ; W is exp(D) ).
 
 lah_logs(K, N, Log, [Log|Logs]) :-
     (   K =:= N
