@@ -396,3 +396,21 @@ def test_the_events_of_a_cycle_happen_together_from_the_state_it_began_in():
     gust = happened[1]
     assert gust.deletes == ("at(c(3,2))",)        # the gust saw the walker free: the sinking had not yet
     assert "trapped" in world.state and gust.adds[0] in world.state and "at(c(3,2))" not in world.state
+
+
+def test_remembered_answers_give_the_same_runs_as_asking_prolog_every_time(tmp_path):
+    # The agent remembers γ, unmet goals, the world's chances and plans by state, across
+    # runs in one process; a run with other parameters must not be given their answers.
+    import io
+
+    def trace(p, seed, remember):
+        out = io.StringIO()
+        agent = arsonist(p=p, seed=seed, trace_out=out)
+        agent.domain.remember = remember
+        agent.run(40)
+        return out.getvalue()
+    asked = {(p, seed): trace(p, seed, False) for p, seed in ((0.9, 3), (0.1, 3), (0.5, 4))}
+    for (p, seed), text in asked.items():
+        assert trace(p, seed, True) == text
+    assert trace(0.1, 3, True) == asked[0.1, 3]          # answered from what was remembered
+    assert asked[0.9, 3] != asked[0.1, 3]

@@ -369,6 +369,18 @@ def test_memory_limit_stops_a_search_that_only_grows(looping):
     assert result.reason == "search limit reached: memory (0.02 GB of Prolog stacks)"
 
 
+def test_the_memory_limit_is_each_searchs_own(blocksworld, looping):
+    # The searches share one worker thread: after one that ran out of its small limit, a
+    # plan that needs more than that limit is found with the default one.
+    init, goal = random_problem(blocksworld, 3000, 1)
+    small = Limits(max_seconds=600, max_nodes=10**9, max_stack_gb=0.02)
+    assert plan(looping, ["handempty"], Tasks(["deeper(0)"]), small).timed_out
+    assert plan(blocksworld, init, goal, small).timed_out
+    found = plan(blocksworld, init, goal, Limits(max_seconds=600))
+    assert isinstance(found, Plan) and validate(blocksworld, init, found.actions, goal).ok
+    assert plan(looping, ["handempty"], Tasks(["deeper(0)"]), small).timed_out
+
+
 def test_a_dead_end_that_owed_its_failure_to_the_path_is_searched_again(tmp_path):
     # trip's first method, get_to(c), fails on the goal; inside it, get_to(b) failed only
     # because its way round (get_to(c) again) was cut as a loop of the get_to(c) around it.

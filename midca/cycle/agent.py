@@ -52,6 +52,7 @@ class Agent:
         from midca.planners import PLANNERS
         check_order(self.phases)
         check_order(self.meta_phases)
+        self.domain.remember = True        # the cycle asks the same of the same states often
         self.vocabulary = Vocabulary(self.domain)
         strategies, default = self.vocabulary.strategies()
         self.strategy = self.strategy or default

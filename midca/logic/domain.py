@@ -7,6 +7,7 @@ exchanged with Prolog as text in canonical Prolog syntax (`p(a,b)`).
 """
 from __future__ import annotations
 
+import hashlib
 import os
 from dataclasses import dataclass, field
 from importlib.resources import files
@@ -62,6 +63,22 @@ def trusting() -> bool:
     return os.environ.get(TRUST) == "1"
 
 
+# Answers that depend only on a domain's files, its parameters and the question (γ, the
+# unmet literals of a goal, a plan), kept for the domains that ask to `remember`: an
+# agent asks the same of the same states again and again, within a run and across the
+# runs of an experiment in one process.  Forgotten all at once when full (deterministic).
+_ANSWERS: dict = {}
+ANSWERS_KEPT = 50_000
+
+
+def _fingerprint(paths: Iterable[Path], trusted: bool) -> str:
+    """What a loaded domain's answers depend on: its files' contents, and trust."""
+    h = hashlib.sha1(b"trusted" if trusted else b"sandboxed")
+    for path in paths:
+        h.update(str(path).encode() + b"\0" + Path(path).read_bytes() + b"\0")
+    return h.hexdigest()
+
+
 def joined(state: Iterable[str]) -> str:
     """A state as one Prolog list text: read in one go, four times faster than atom by atom."""
     return "[" + ",".join(state) + "]"
@@ -80,6 +97,9 @@ class Domain:
     module: str
     findings: list[Finding] = field(default_factory=list)
     cache: dict = field(default_factory=dict, compare=False, repr=False)   # what others derive once
+    fingerprint: str = ""           # its files and trust, for remembered answers
+    settings: dict = field(default_factory=dict, compare=False)   # parameters set since loading
+    remember: bool = False          # keep answers to pure questions (see recall)
 
     @classmethod
     def load(cls, spec: str | os.PathLike, strict: bool = True, trust: bool | None = None) -> "Domain":
@@ -98,7 +118,8 @@ class Domain:
         found = _findings(r["Found"])
         patterns = sorted(folder.glob("*.lp"))
         found += asp_check.check_files(patterns)
-        domain = cls(folder.name, folder, r["M"], sorted(found))
+        domain = cls(folder.name, folder, r["M"], sorted(found),
+                     fingerprint=_fingerprint(sorted(folder.glob("*.pl")) + patterns, trusted))
         if strict and domain.errors:
             domain.unload()
             raise KbError(domain.errors)
@@ -153,6 +174,26 @@ class Domain:
             raise KbError(f"domain {self.name}: {e}") from None
         return r["text"]
 
+    def recall(self, question: tuple, answer, keep=lambda value: True):
+        """answer(), or what it gave before for the same question (a hashable tuple) of a
+        domain with the same files and parameters, when the domain is to `remember`.  Only
+        for answers that depend on nothing else; `keep(value)` says whether this one does
+        (a search stopped by its time limit does not)."""
+        if not self.remember:
+            return answer()
+        key = (self.fingerprint, tuple(sorted(self.settings.items())), question)
+        try:
+            return _ANSWERS[key]
+        except KeyError:
+            pass
+        value = answer()
+        if not keep(value):
+            return value
+        if len(_ANSWERS) >= ANSWERS_KEPT:
+            _ANSWERS.clear()
+        _ANSWERS[key] = value
+        return value
+
     # -- state ---------------------------------------------------------------
     def set_state(self, state: Iterable[str], goal: Iterable[str] = ()) -> None:
         """Make `state` the module's current state and `goal` its goal/1 facts."""
@@ -172,6 +213,10 @@ class Domain:
 
     def apply(self, state: Iterable[str], actions: Iterable[str]) -> "Transition":
         """γ: apply actions in order with the domain's operators."""
+        state, actions = frozenset(state), tuple(actions)
+        return self.recall(("apply", state, actions), lambda: self._apply(state, actions))
+
+    def _apply(self, state: State, actions: tuple) -> "Transition":
         r = prolog.once("kb_apply(M, S, As, R)", M=self.module, S=joined(state), As=list(actions))["R"]
         if r["ok"] == "true":
             return Transition(True, frozenset(r["state"]))
@@ -206,15 +251,23 @@ class Domain:
 
     def unmet(self, state: Iterable[str], goal: Iterable[str]) -> list[str]:
         """The literals of `goal` that do not hold in `state`."""
-        return list(prolog.once("kb_unmet(M, S, G, U)", M=self.module, S=joined(state), G=list(goal))["U"])
+        state, goal = frozenset(state), tuple(goal)
+        return list(self.recall(("unmet", state, goal), lambda: tuple(prolog.once(
+            "kb_unmet(M, S, G, U)", M=self.module, S=joined(state), G=list(goal))["U"])))
 
     def validate(self, state: Iterable[str], actions: Iterable[str], goal: Iterable[str]):
         """γ over the actions, then the goal's unmet literals, in one call: (Transition, unmet)."""
+        state, actions, goal = frozenset(state), tuple(actions), tuple(goal)
+        t, unmet = self.recall(("validate", state, actions, goal),
+                               lambda: self._validate(state, actions, goal))
+        return t, list(unmet)
+
+    def _validate(self, state: State, actions: tuple, goal: tuple):
         r = prolog.once("kb_validate(M, S, As, G, R)", M=self.module, S=joined(state),
                         As=list(actions), G=list(goal))["R"]
         if r["ok"] == "true":
-            return Transition(True, frozenset(r["state"])), list(r["unmet"])
-        return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"]), []
+            return Transition(True, frozenset(r["state"])), tuple(r["unmet"])
+        return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"]), ()
 
 
 @dataclass(frozen=True)

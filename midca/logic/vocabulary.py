@@ -123,14 +123,18 @@ class Vocabulary:
             prolog.once("agent_set_parameter(M, N, V)", M=self.module, N=name, V=value)
         except prolog.QueryError as e:
             raise KbError(str(e)) from None
+        self.domain.settings[name] = value         # remembered answers depend on it
 
     # -- the world ------------------------------------------------------------------------
     def chances(self, state: Iterable[str], cycle: int) -> list[tuple[float, list[str]]]:
         """(probability, events): this cycle one of the events happens with that probability."""
         if "chance/3" not in self.defined:
             return []
-        r = self._once("agent_chances(M, S, C, Cs)", S=joined(state), C=cycle)
-        return [(pair[0], list(pair[1])) for pair in r["Cs"]]
+        state = frozenset(state)
+        return [(p, list(events)) for p, events in self.domain.recall(
+            ("chances", state, cycle), lambda: tuple(
+                (pair[0], tuple(pair[1])) for pair in
+                self._once("agent_chances(M, S, C, Cs)", S=joined(state), C=cycle)["Cs"]))]
 
     # -- on a robot -------------------------------------------------------------------------
     def unseen(self, state: Iterable[str]) -> frozenset:

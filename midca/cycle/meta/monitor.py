@@ -22,12 +22,21 @@ class Expectations:
         facts = [a.symbol.arguments[0] for a in self.control.symbolic_atoms.by_signature("fact", 1)]
         self.externals = {str(f): clingo.Function("fact", [f]) for f in facts}
         self.phases = {f.arguments[0].name for f in facts if f.name == "phase"}
-        self._true: set[str] = set()
+        self._true: frozenset[str] = frozenset()
+        self._answers: dict[frozenset, tuple[str, ...]] = {}
 
     def anomalies(self, facts) -> list[str]:
-        """The literals observed against expectation, given the trace facts (texts)."""
+        """The literals observed against expectation, given the trace facts (texts).  The
+        answer depends on the facts alone, and few sets of them occur (at most one per subset
+        of the externals), so each set is solved once."""
+        true = frozenset(self.externals.keys() & set(facts))
+        known = self._answers.get(true)
+        if known is None:
+            known = self._answers[true] = self._solve(true)
+        return list(known)
+
+    def _solve(self, true: frozenset) -> tuple[str, ...]:
         from midca.explain.abduce import to_text
-        true = set(facts) & self.externals.keys()
         for f in self._true - true:
             self.control.assign_external(self.externals[f], False)
         for f in true - self._true:
@@ -36,7 +45,7 @@ class Expectations:
         found: list[str] = []
         self.control.solve(on_model=lambda m: found.extend(
             to_text(s.arguments[0]) for s in m.symbols(shown=True)))
-        return sorted(found)
+        return tuple(sorted(found))
 
 
 class Monitor(Phase):

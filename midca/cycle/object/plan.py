@@ -35,8 +35,12 @@ class Plan(Phase):
             mem.set("last_plan", "kept")
             return {"goal": list(goal), "kept": len(stored), "planner": planner}
         target = Tasks(tasks, goal=literals) if tasks else goal
-        result = plan(ctx.domain, state, target, ctx.planner_limits or Limits(max_seconds=10),
-                      planner="htn" if tasks else planner)      # only HTN decomposes tasks
+        limits = ctx.planner_limits or Limits(max_seconds=10)
+        use = "htn" if tasks else planner                          # only HTN decomposes tasks
+        result = ctx.domain.recall(
+            ("plan", use, frozenset(state), bool(tasks), tuple(target), literals, limits),
+            lambda: plan(ctx.domain, state, target, limits, planner=use),
+            keep=lambda r: not (isinstance(r, Impasse) and r.timed_out))
         if isinstance(result, Impasse):
             mem.set("plan", [])
             mem.set("skills", [])

@@ -174,13 +174,20 @@ list_goal(Goals, Goal) :-
 %!  in_worker(:Goal) is semidet.
 %!  in_worker(:Goal, +StackLimit) is semidet.
 %
-%   Run Goal once in a Prolog thread of its own and take its bindings back;
-%   an error of Goal is thrown again here.  Deep searches grow Prolog's
-%   stacks many times; in janus's embedded main thread each growth is
-%   several times slower than in a thread (measured: 3.1 s against 0.5 s
-%   of stack shifts for a 10,000-block plan).  StackLimit, in bytes, bounds
-%   the thread's stacks together (default: the process's stack_limit flag,
-%   1 GB unless changed); beyond it Goal raises a resource error.
+%   Run Goal once in midca's worker thread and take its bindings back; an
+%   error of Goal is thrown again here.  Deep searches grow Prolog's stacks
+%   many times; in janus's embedded main thread each growth is several
+%   times slower than in a thread (measured: 3.1 s against 0.5 s of stack
+%   shifts for a 10,000-block plan).  StackLimit, in bytes, bounds the
+%   worker's stacks together while Goal runs (default: the process's
+%   stack_limit flag, 1 GB unless changed); beyond it Goal raises a
+%   resource error.
+%
+%   The worker is started on first use and kept: its tables (a thread's
+%   own) and its stacks are then built once, where a thread a call cost
+%   1.3 ms for a plan of 0.09 ms.  Its stacks are trimmed after each goal,
+%   so a deep search does not keep its memory.  A call from inside the
+%   worker runs Goal there and then.
 
 :- meta_predicate in_worker(0), in_worker(0, +).
 
@@ -190,19 +197,40 @@ in_worker(Goal) :-
 
 in_worker(Goal, Limit) :-
     must_be(positive_integer, Limit),
+    (   thread_self(midca_worker)
+    ->  call(Goal)
+    ;   with_mutex(midca_worker, worker_call(Goal, Limit))
+    ).
+
+worker_call(Goal, Limit) :-
+    worker_running,
     thread_self(Me),
-    thread_create(worker(Me, Goal), Id, [stack_limit(Limit)]),
-    thread_join(Id, _),
-    thread_get_message(Me, midca_worker(Id, Outcome)),
+    flag(midca_worker_call, Ref, Ref + 1),  % an answer left by an interrupted call is not this one's
+    thread_send_message(midca_worker, run(Me, Ref, Goal, Limit)),
+    thread_get_message(Me, midca_worker(Ref, Outcome)),
     (   Outcome = true(Goal) -> true
     ;   Outcome = error(E) -> throw(E)
     ;   fail
     ).
 
-worker(Parent, Goal) :-
-    thread_self(Id),
+worker_running :-
+    (   catch(thread_property(midca_worker, status(running)), _, fail)
+    ->  true
+    ;   catch(thread_join(midca_worker, _), _, true),      % one that died: gone
+        thread_create(worker_loop, _, [alias(midca_worker)])
+    ).
+
+worker_loop :-
+    thread_get_message(run(Parent, Ref, Goal, Limit)),
+    set_prolog_flag(stack_limit, Limit),
     (   catch(Goal, E, true)
     ->  ( var(E) -> Outcome = true(Goal) ; Outcome = error(E) )
     ;   Outcome = false
     ),
-    thread_send_message(Parent, midca_worker(Id, Outcome)).
+    thread_send_message(Parent, midca_worker(Ref, Outcome)),
+    statistics(stack, Used),
+    (   Used > 67108864                     % a deep search: give its memory back
+    ->  garbage_collect, trim_stacks
+    ;   true
+    ),
+    worker_loop.
