@@ -20,8 +20,8 @@ import time
 from midca.logic.domain import Domain
 from midca.explain import Episode, Explainer
 
-SIZES = [10, 50, 200]
-FIRES = [1, 5]
+SIZES = [10, 100, 1000]
+FIRES = [1, 5, 10]
 
 
 def world(blocks: int) -> list[str]:

@@ -34,6 +34,12 @@
 %   applies(R,T)      causal rule R applies at T
 %   relevant(L,T)     L lies on the derivation of an observation
 %   unexplained(L,T)  an observation nothing accounts for
+%
+% Part blocker(j), grounded by the engine for j = 1, 2, ... as it needs them: while
+% blocker_on(j) holds, a model with every assumption that the externals blocker_hyp(j,_)
+% and blocker_hap(j,_,_) name is ruled out.  The engine finds its next best explanation
+% under blockers for those it has found (a model with all of an explanation's
+% assumptions is that explanation, or a worse one).
 
 #program base.
 
@@ -119,3 +125,10 @@ needed(H) :- hyp(H), relevant(H,T).
 #show applies/2.
 #show relevant/2.
 #show unexplained/2.
+
+#program blocker(j).
+% --- check: not an explanation already found, nor one that contains it -------------
+#external blocker_on(j).
+#external blocker_hyp(j,H) : hidden(H).
+#external blocker_hap(j,E,T) : abducible(E,_), event(E), slot(T).
+:- blocker_on(j), hyp(H) : blocker_hyp(j,H); hap(E,T) : blocker_hap(j,E,T).

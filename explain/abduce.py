@@ -26,7 +26,6 @@ import clingo
 from midca.errors import KbError
 
 ENCODING = files("midca.explain") / "abduce.lp"
-MODEL_CAP = 200          # explanations enumerated beyond the optimal ones, at most
 
 
 # --- literals as clingo symbols ------------------------------------------------------
@@ -183,18 +182,20 @@ class _Program:
     counters: dict = field(default_factory=dict)  # literal text -> [(goal text, priority)]
     symptoms: dict = field(default_factory=dict)  # literal -> name
     true: frozenset = frozenset()                # the externals now true
-    covered: frozenset = frozenset()             # the atoms of the states it was grounded from
+    named: dict = field(default_factory=dict)    # text -> symbol, of the atoms in universe
+    blockers: int = 0                            # blocker(j) parts grounded so far
 
 
 def _collect(ctl: clingo.Control, name: str, arity: int):
     return [a.symbol.arguments for a in ctl.symbolic_atoms.by_signature(name, arity)]
 
 
-def _build(domain, statics: frozenset, slots: int, events: list[dict]) -> _Program:
+def _build(domain, statics: frozenset, slots: int, events: Iterable[dict],
+           world: Iterable[clingo.Symbol] = ()) -> _Program:
     from midca.logic.asp_check import Messages
     log = Messages()
     ctl = clingo.Control(["--warn=none"], logger=log)
-    facts = [f"{s}." for s in statics] + [f"slot(0..{slots - 1})."]
+    facts = [f"{s}." for s in statics] + [f"slot(0..{slots - 1})."] + [f"world({a})." for a in world]
     for e in events:
         name = to_symbol(e["name"])
         facts.append(f"event({name}).")
@@ -227,6 +228,7 @@ def _build(domain, statics: frozenset, slots: int, events: list[dict]) -> _Progr
     for goal, literal, priority in _collect(ctl, "counter", 3):
         p.counters.setdefault(to_text(literal), []).append((to_text(goal), priority.number))
     p.symptoms = {lit: name.name for name, lit in _collect(ctl, "symptom", 2)}
+    p.named = {to_text(a): a for a in p.universe}
     return p
 
 
@@ -235,12 +237,27 @@ def pattern_files(domain) -> list:
 
 
 class Explainer:
-    """The explainer of one domain: its programs, grounded once per set of statics."""
+    """The explainer of one domain.  A history is explained by the domain's patterns over
+    the events that could bring about what was seen, at each episode, from the state it
+    was seen in (and what those events require, or a rule needs, in turn): what is grounded
+    is bound by what was seen, not by the size of the world.  Programs are kept by their
+    events and static facts, so a history asked again only switches externals."""
+
+    KEPT = 256                        # programs, event sets and statics kept, each
 
     def __init__(self, domain, slots: int = 10):
         self.domain, self.slots = domain, max(1, slots)
-        self._programs: dict[frozenset, _Program] = {}
+        self._programs: dict[tuple, _Program] = {}
+        self._events: dict[tuple, tuple] = {}
+        self._statics: dict[frozenset, frozenset] = {}
         self._changing: frozenset | None = None
+        self._seen_all: frozenset | None = None
+
+    def seen_all(self) -> frozenset:
+        """Name/arity of the predicates the agent sees all of: those events read or change."""
+        if self._seen_all is None:
+            self._seen_all = frozenset(self.domain.event_predicates())
+        return self._seen_all
 
     def changing(self) -> frozenset:
         """Name/arity of the predicates some operator or event changes."""
@@ -248,28 +265,51 @@ class Explainer:
             self._changing = frozenset(self.domain.changing_predicates())
         return self._changing
 
-    def program(self, states: list[frozenset]) -> _Program:
-        """The program for histories over these states: grounded from the relaxed closure of
-        the states (through operators and events), so that every event that could happen in
-        one of them is there; grounded again only when a state brings atoms it lacks."""
-        changing = self.changing()
-        statics = frozenset(to_symbol(a) for a in states[-1] if _indicator(a) not in changing)
-        p = self._programs.get(statics)
-        seen = frozenset().union(*states)
-        if p is None or not seen <= p.covered:
-            reach = seen | (p.covered if p else frozenset())
-            events = self.domain.ground_events(reach)
-            p = _build(self.domain, statics, self.slots, events)
-            p.covered = frozenset(self.domain.state()) | reach
-            self._programs[statics] = p
-        return p
+    def statics(self, state: frozenset) -> frozenset:
+        """The static facts of a state (types, static relations), as clingo symbols."""
+        found = self._statics.get(state)
+        if found is None:
+            changing = self.changing()
+            found = frozenset(to_symbol(a) for a in state if _indicator(a) not in changing)
+            _keep(self._statics, state, found, self.KEPT)
+        return found
+
+    def events(self, before: frozenset, literals: frozenset) -> tuple:
+        """The event instances that could bring about one of `literals` from `before`."""
+        key = (before, literals)
+        found = self._events.get(key)
+        if found is None:
+            found = tuple(self.domain.events_for(before, sorted(literals)))
+            _keep(self._events, key, found, self.KEPT)
+        return found
+
+    def program(self, history: Sequence[Episode]) -> _Program:
+        """The program for a history: its episodes' events, grown until it has every event
+        that could bring about a literal an assumption requires or a rule needs."""
+        seen_all = self.seen_all()
+        statics = self.statics(history[-1].before)
+        wanted = [frozenset(e.observed) for e in history]
+        while True:
+            events = [self.events(e.before, w) for e, w in zip(history, wanted)]
+            chosen = {e["name"]: e for found in events for e in found}
+            world = frozenset(a for w in wanted for a in map(_atom_of, w)
+                              if _indicator(str(a)) in seen_all)
+            key = (statics, frozenset(chosen), world)
+            p = self._programs.get(key)
+            if p is None:
+                p = _build(self.domain, statics, self.slots, chosen.values(), world)
+                _keep(self._programs, key, p, self.KEPT)
+            grown = [w | _needed(p, found, w) for found, w in zip(events, wanted)]
+            if grown == wanted:
+                return p
+            wanted = grown
 
     def explain(self, history: Sequence[Episode], limit: int = 5) -> Explanations:
         """Ranked explanations of every observation of `history` (oldest episode first)."""
         history = [e for e in history if e.observed][-self.slots:]
         if not history:
             return Explanations()
-        p = self.program([e.before for e in history])
+        p = self.program(history)
         observations = [(t, to_symbol(o)) for t, e in enumerate(history) for o in dict.fromkeys(e.observed)]
         cycle = [e.cycle for e in history]
         symptoms = {(cycle[t], to_text(o)): _symptom(p, o, history[t]) for t, o in observations}
@@ -278,27 +318,41 @@ class Explainer:
         if not inside:                       # nothing in the patterns or events can cause these
             return Explanations([], [(cycle[t], to_text(o)) for t, o in outside], symptoms)
         _assign(p, history, inside)
-        models = _solve(p, inside, limit)
-        best_unexplained = models[0][1] if models else set(inside)
+        best_unexplained, best = _solve(p, inside, limit)
         unexplained = sorted(set(outside) | best_unexplained, key=lambda x: (x[0], str(x[1])))
         explained = [x for x in inside if x not in best_unexplained]
         if not explained:
             return Explanations([], [(cycle[t], to_text(o)) for t, o in unexplained], symptoms)
-        by_assumptions = {}
-        for symbols, _ in models:
-            hyps = frozenset(s.arguments[0] for s in symbols if s.name == "hyp")
-            haps = frozenset((s.arguments[1].number, s.arguments[0]) for s in symbols if s.name == "hap")
-            by_assumptions.setdefault((hyps, haps), symbols)
-        keys = list(by_assumptions)
-        minimal = [k for k in keys if not any(o != k and o[0] <= k[0] and o[1] <= k[1] for o in keys)]
-
-        def rank(k):
-            cost = sum(p.costs[h] for h in k[0]) + sum(p.costs[e] for _, e in k[1])
-            return cost, len(k[0]) + len(k[1]), sorted(map(str, k[0])), sorted(map(str, k[1]))
-
-        best = sorted(minimal, key=rank)[:limit]
-        return Explanations([_explanation(p, by_assumptions[k], explained, history) for k in best],
+        return Explanations([_explanation(p, symbols, explained, history) for symbols in best],
                             [(cycle[t], to_text(o)) for t, o in unexplained], symptoms)
+
+
+def _keep(memo: dict, key, value, most: int) -> None:
+    """memo[key] = value, forgetting all when `most` are kept (deterministic, and cheap)."""
+    if len(memo) >= most:
+        memo.clear()
+    memo[key] = value
+
+
+def _atom_of(literal: str) -> clingo.Symbol:
+    symbol = to_symbol(literal)
+    return symbol.arguments[0] if symbol.name == "neg" and len(symbol.arguments) == 1 else symbol
+
+
+def _needed(p: _Program, events: Sequence[dict], wanted: frozenset) -> frozenset:
+    """The literals (texts) that make events or rules of `p` serve `wanted`: what the events
+    require, and the antecedents of the rules that bring about a wanted literal, in turn."""
+    found = {to_text(lit) for e in events for lit in p.requires.get(to_symbol(e["name"]), ())}
+    todo = set(wanted) | found
+    while todo:
+        literal = to_symbol(todo.pop())
+        for rule, effect in p.causes.items():
+            if effect == literal:
+                for a in map(to_text, p.antecedents.get(rule, ())):
+                    if a not in found and a not in wanted:
+                        found.add(a)
+                        todo.add(a)
+    return frozenset(found)
 
 
 @functools.lru_cache(maxsize=65536)
@@ -321,8 +375,8 @@ def _assign(p: _Program, history: Sequence[Episode], inside: list) -> None:
     true = {clingo.Function("used", [clingo.Number(t)]) for t in range(len(history))}
     for t, e in enumerate(history):
         slot = clingo.Number(t)
-        true.update(clingo.Function("before", [a, slot]) for a in map(to_symbol, e.before)
-                    if a in p.universe)
+        true.update(clingo.Function("before", [a, slot]) for text, a in p.named.items()
+                    if text in e.before)
     true.update(clingo.Function("obs", [o, clingo.Number(t)]) for t, o in inside)
     true = frozenset(true)
     for symbol in p.true - true:
@@ -332,38 +386,82 @@ def _assign(p: _Program, history: Sequence[Episode], inside: list) -> None:
     p.true = true
 
 
-def _solve(p: _Program, observations: list, limit: int) -> list[tuple[list, set]]:
-    """(shown symbols, unexplained observations) of the optimal models and, when there are
-    fewer than `limit`, of others up to MODEL_CAP that leave the same observations unexplained."""
-    def unexplained(symbols):
-        return {(s.arguments[1].number, s.arguments[0]) for s in symbols if s.name == "unexplained"}
+def _solve(p: _Program, observations: list, limit: int) -> tuple[set, list]:
+    """(the observations left unexplained, the shown symbols of the `limit` best explanations):
+    the optimal models, then the optimal ones among the models that contain none of the
+    explanations found (a model that does is the same or a worse one), and so on; each
+    round's ties in the order of their assumptions' names.  The later rounds explain the
+    same observations as the first."""
+    def unexplained(model):
+        return {(t.number, o) for o, t in model["unexplained"]}
 
-    models: list[tuple[list, set]] = []
     conf = p.control.configuration.solve
-    conf.opt_mode, conf.models = "optN", "0"
-    with p.control.solve(yield_=True) as handle:
-        for m in handle:
-            if m.optimality_proven:
-                symbols = m.symbols(shown=True)
-                models.append((symbols, unexplained(symbols)))
-    if models and len(models) < limit:
-        left = models[0][1]
-        assumptions = [(clingo.Function("unexplained", [o, clingo.Number(t)]), (t, o) in left)
-                       for t, o in observations]
-        conf.opt_mode, conf.models = "ignore", str(MODEL_CAP)
-        with p.control.solve(yield_=True, assumptions=assumptions) as handle:
-            for m in handle:
-                symbols = m.symbols(shown=True)
-                models.append((symbols, left))
-    return models
+    found: list[list] = []
+    left: set | None = None
+    fixed: list = []                     # after the first round: the same observations explained
+    blocking: list = []                  # the blockers' externals set true for this question
+    try:
+        while len(found) < limit:
+            conf.opt_mode, conf.models = "optN", "0"      # anew: no bound from the last round
+            batch: dict = {}
+            with p.control.solve(yield_=True, assumptions=fixed) as handle:
+                for m in handle:
+                    if m.optimality_proven:
+                        model = _parsed(m.symbols(shown=True))
+                        batch.setdefault(_assumed(model), model)
+            if not batch:
+                break
+            if left is None:
+                left = unexplained(next(iter(batch.values())))
+                fixed = [(clingo.Function("unexplained", [o, clingo.Number(t)]), (t, o) in left)
+                         for t, o in observations]
+            for key in sorted(batch, key=lambda k: (sorted(map(to_text, k[0])),
+                                                    sorted((t, to_text(e)) for t, e in k[1]))):
+                found.append(batch[key])
+                if len(found) < limit:
+                    blocking += _block(p, len(found), key)
+    finally:
+        for symbol in blocking:
+            p.control.assign_external(symbol, False)
+    return (set(observations) if left is None else left), found[:limit]
 
 
-def _explanation(p: _Program, model: list, observations: list, history: Sequence[Episode]) -> Explanation:
+def _parsed(symbols) -> dict[str, list]:
+    """A model's shown atoms by name, as their arguments (each symbol read once: reading a
+    clingo symbol's parts is a call into the library)."""
+    model: dict[str, list] = {"hyp": [], "hap": [], "applies": [], "relevant": [], "unexplained": []}
+    for s in symbols:
+        model.setdefault(s.name, []).append(s.arguments)
+    return model
+
+
+def _assumed(model: dict) -> tuple[frozenset, frozenset]:
+    """A model's assumptions: its hidden causes, and its events with their episodes."""
+    return (frozenset(a[0] for a in model["hyp"]),
+            frozenset((t.number, e) for e, t in model["hap"]))
+
+
+def _block(p: _Program, j: int, assumed: tuple[frozenset, frozenset]) -> list[clingo.Symbol]:
+    """Rule out, with blocker j (grounded the first time it is needed), every model that has
+    all of these assumptions; the externals set true, to be set false after the question."""
+    n = clingo.Number(j)
+    while p.blockers < j:
+        p.blockers += 1
+        p.control.ground([("blocker", [clingo.Number(p.blockers)])])
+    true = [clingo.Function("blocker_on", [n])]
+    true += [clingo.Function("blocker_hyp", [n, h]) for h in assumed[0]]
+    true += [clingo.Function("blocker_hap", [n, e, clingo.Number(t)]) for t, e in assumed[1]]
+    for symbol in true:
+        p.control.assign_external(symbol, True)
+    return true
+
+
+def _explanation(p: _Program, model: dict, observations: list, history: Sequence[Episode]) -> Explanation:
     cycle = [e.cycle for e in history]
-    hyps = {s.arguments[0] for s in model if s.name == "hyp"}
-    haps = {(s.arguments[1].number, s.arguments[0]) for s in model if s.name == "hap"}
-    applied = {(s.arguments[1].number, s.arguments[0]) for s in model if s.name == "applies"}
-    relevant = {(s.arguments[1].number, s.arguments[0]) for s in model if s.name == "relevant"}
+    hyps = {a[0] for a in model["hyp"]}
+    haps = {(t.number, e) for e, t in model["hap"]}
+    applied = {(t.number, r) for r, t in model["applies"]}
+    relevant = {(t.number, lit) for lit, t in model["relevant"]}
     steps, used_known = [], set()
     for t, literal in sorted(relevant, key=lambda x: (x[0], str(x[1]))):
         if literal in hyps:

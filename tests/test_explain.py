@@ -179,15 +179,21 @@ def test_goals_carry_the_priorities_the_agent_orders_by(arsonist):
     assert mixed.goals[1].priority == 2 and mixed.goals[1].goal.startswith("not(onfire(")
 
 
-def test_the_program_is_grounded_once_per_set_of_statics(arsonist):
+def test_what_is_grounded_is_what_was_seen_can_reach_and_it_is_kept(arsonist):
+    # A fire on a grounds the events that could set it, not every block's; asked again,
+    # or among a thousand more blocks, the program is the one already grounded.
     explainer = Explainer(arsonist)
+    best = explainer.explain([fire(1, "a")])[0]
+    [program] = explainer._programs.values()
+    assert sorted(map(str, program.events)) == ["catchfire(a)", "lightonfire(firebug,a)"]
+    many = AT_LARGE + [f"{p}(x{i})" for i in range(1000) for p in ("block", "ontable", "clear")]
+    statics_grown = explainer.explain([fire(1, "a", many)])[0]
+    assert sorted(map(str, list(explainer._programs.values())[-1].events)) == sorted(map(str, program.events))
+    assert statics_grown.as_dict() == best.as_dict()
     explainer.explain([fire(1, "a")])
-    grounded = dict(explainer._programs)
-    for block in ("b", "c"):
-        explainer.explain([fire(2, block, AT_LARGE + ["onfire(a)"])])
-    assert explainer._programs == grounded
-    explainer.explain([fire(3, "d", AT_LARGE + ["block(d)", "ontable(d)", "clear(d)"])])
-    assert len(explainer._programs) == len(grounded) + 1
+    assert len(explainer._programs) == 2                  # both kept, none grounded again
+    explainer.explain([fire(2, "b", AT_LARGE + ["onfire(a)"])])
+    assert len(explainer._programs) == 3
 
 
 def test_same_question_same_answer(arsonist):

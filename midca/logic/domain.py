@@ -156,12 +156,28 @@ class Domain:
         return prolog.once("changing_predicates(M, _Ps), maplist(term_text, _Ps, Ts)",
                            M=self.module)["Ts"]
 
+    def event_predicates(self) -> list[str]:
+        """name/arity of the changing predicates that some event reads or changes."""
+        return prolog.once("event_predicates(M, _Ps), maplist(term_text, _Ps, Ts)",
+                           M=self.module)["Ts"]
+
     def ground_events(self, state: Iterable[str]) -> list[dict]:
         """The ground instances of the domain's events reachable from `state` (through its
         operators and events), each a dict: name, pre, pre_not, del, add."""
         self.set_state(state)
         r = prolog.once("ground_events(M, _R), (_R = events(Es) -> E = [] ; _R = error(E), Es = [])",
                         M=self.module)
+        if r["E"]:
+            raise KbError(f"domain {self.name}: {r['E']}")
+        return r["Es"]
+
+    def events_for(self, state: Iterable[str], literals: Iterable[str]) -> list[dict]:
+        """The ground instances of the domain's events that could bring about one of
+        `literals` (add an atom, or delete one for not(Atom)) with their preconditions met in
+        `state`, each a dict as ground_events gives them."""
+        self.set_state(state)
+        r = prolog.once("ground_events_for(M, Ls, _R), (_R = events(Es) -> E = [] ; _R = error(E), Es = [])",
+                        M=self.module, Ls=list(literals))
         if r["E"]:
             raise KbError(f"domain {self.name}: {r['E']}")
         return r["Es"]

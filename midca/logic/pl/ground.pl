@@ -1,14 +1,16 @@
 :- module(midca_ground,
           [ ground_actions/2,                   % +Module, -Result
             ground_events/2,                    % +Module, -Result
-            changing_predicates/2               % +Module, -PIs
+            ground_events_for/3,                % +Module, +Literals, -Result
+            changing_predicates/2,              % +Module, -PIs
+            event_predicates/2                  % +Module, -PIs
           ]).
 :- use_module(library(apply), [maplist/3]).
 :- use_module(library(lists), [member/2, append/3]).
 :- use_module(library(prolog_code), [comma_list/2]).
 :- use_module(midca_pl(compile), [domain_action/6, owner/3]).
 :- use_module(midca_pl(state), [fluent/2, forget_state_text/1]).
-:- use_module(midca_pl(util), [term_text/2, goal_call/3, message_text/2]).
+:- use_module(midca_pl(util), [term_text/2, text_term/2, goal_call/3, message_text/2]).
 
 /** <module> Ground a domain's operators and events, for ASP
 
@@ -60,6 +62,55 @@ ground_actions(M, Result) :-
 
 ground_events(M, Result) :-
     grounded(events, M, Result).
+
+%!  ground_events_for(+Module, +Literals, -Result) is det.
+%
+%   As ground_events/2, but only the event instances that could bring about
+%   one of Literals (texts: an atom, which they add, or not(Atom), which they
+%   delete), with their preconditions met in Module's state as it is: the
+%   events that could explain seeing Literals there.  What the explainer
+%   grounds is then bound by what was seen, not by the size of the world.
+
+ground_events_for(M, Literals, Result) :-
+    Why = "which cannot be grounded in advance",
+    changing(M, [operator, event], Changing),
+    catch(( maplist(text_term, Literals, Ls),
+            findall(D, ( member(L, Ls),
+                         effect_side(L, Side, A),
+                         domain_action(M, event, H, Pre, Del, Add),
+                         side_effects(Side, Del, Add, Effects),
+                         member(A, Effects),
+                         relaxed(Pre, M, g([operator, event], Changing, Why), event-H, Pos, Neg),
+                         ground(H-Del-Add),
+                         instance_dict(H, Pos, Neg, Del, Add, D) ), Dicts0),
+            sort(Dicts0, Dicts),
+            Result = events(Dicts) ),
+          Error,
+          ground_error(Error, "the events", Result)).
+
+effect_side(not(A), del, A) :- !.
+effect_side(A, add, A).
+
+side_effects(add, _, Add, Add).
+side_effects(del, Del, _, Del).
+
+%!  event_predicates(+Module, -PIs) is det.
+%
+%   PIs are the Name/Arity, sorted, of the changing predicates that some
+%   event reads (in a precondition, plain or negated) or changes: the part
+%   of the world the explainer takes the agent to see all of, so that an
+%   atom of them that was not seen is false.
+
+event_predicates(M, PIs) :-
+    changing(M, [operator, event], Changing),
+    findall(N/A, ( domain_action(M, event, _, Pre, Del, Add),
+                   (   member(G, Pre), goal_call(M, G, X)
+                   ;   member(X, Del)
+                   ;   member(X, Add)
+                   ),
+                   callable(X), functor(X, N, A), memberchk(N/A, Changing) ),
+            PIs0),
+    sort(PIs0, PIs).
 
 %!  changing_predicates(+Module, -PIs) is det.
 %

@@ -30,7 +30,9 @@
 :- reexport(midca_pl(ground),                   % Grounding for ASP
             [ ground_actions/2,                 % +Module, -Result
               ground_events/2,                  % +Module, -Result
-              changing_predicates/2             % +Module, -PIs
+              ground_events_for/3,              % +Module, +Literals, -Result
+              changing_predicates/2,            % +Module, -PIs
+              event_predicates/2                % +Module, -PIs
             ]).
 :- reexport(midca_pl(agent),                    % The agent's vocabulary, with defaults
             [ agent_schedule/3, agent_exogenous/4, agent_learned/3, agent_priority/4,
