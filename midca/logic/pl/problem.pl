@@ -6,7 +6,6 @@
 :- use_module(library(yall)).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [append/3, member/2]).
-:- use_module(library(pprint), [print_term/2]).
 :- use_module(midca_pl(source), [collect_findings/2, note/5, note_read_error/2, included_file/4]).
 :- use_module(midca_pl(util), [term_text/2]).
 
@@ -153,11 +152,23 @@ kb_generate(M, Size, Seed, _{text:Text}) :-
                      write_fact(init(Init)),
                      write_fact(goal(Goal)) )).
 
-%   write_fact(+Fact): Fact and a full stop on current output, a long list
-%   one element a line.  print_term/2, not portray_clause/1: SWI-Prolog
-%   9.2's portray_clause/1 never wraps a fact, so a problem of 10,000 blocks
-%   would be one line.
+%   write_fact(+Fact): Fact, a term of one list, and a full stop on current
+%   output: on one line when it fits in 78 columns, else one element a
+%   line.  Written here, not by print_term/2, which took seconds a problem
+%   of 100,000 blocks (and portray_clause/1 never wraps a fact).
 
 write_fact(Fact) :-
-    current_output(Out),
-    print_term(Fact, [output(Out), right_margin(78), fullstop(true), nl(true)]).
+    Fact =.. [Name, Items],
+    (   length(Items, N), N =< 40,
+        format(string(Line), "~q.", [Fact]),
+        string_length(Line, Width), Width =< 78
+    ->  format("~s~n", [Line])
+    ;   format("~q([ ", [Name]),
+        write_items(Items),
+        format("~n     ]).~n")
+    ).
+
+write_items([]).
+write_items([X|Xs]) :-
+    writeq(X),
+    (   Xs == [] -> true ; format(",~n       "), write_items(Xs) ).
