@@ -47,7 +47,13 @@ random_state(Blocks, Towers) :-
 lah_weights(N, Ws) :-
     lah_logs(1, N, 0.0, Logs),
     max_list(Logs, Max),
-    maplist([L, W]>>( D is L - Max, ( D < -690 -> W = 0.0 ; W is exp(D) ) ), Logs, Ws).
+    maplist(relative_weight(Max), Logs, Ws).
+
+%   A predicate, not a lambda: a lambda's free variable Max would be a fresh
+%   one where library(yall) expands lambdas as the file is loaded.
+relative_weight(Max, Log, W) :-
+    D is Log - Max,
+    (   D < -690 -> W = 0.0 ; W is exp(D) ).
 
 lah_logs(K, N, Log, [Log|Logs]) :-
     (   K =:= N
