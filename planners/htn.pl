@@ -9,7 +9,8 @@
 :- use_module(library(lists), [append/3, member/2]).
 :- use_module(library(pairs), [pairs_keys/2]).
 :- use_module(library(option), [option/3]).
-:- use_module(midca_pl(state), [change/5, fluent/2]).
+:- use_module(midca_pl(state), [fluent/2]).
+:- use_module(midca_pl(store), [with_store/3, store_change/4, store_hash/1]).
 :- use_module(midca_pl(source), [source/5]).
 :- use_module(midca_pl(compile), [method_clause/5, domain_action/6]).
 :- use_module(midca_pl(util), [term_text/2, text_term/2, in_worker/2, message_text/2]).
@@ -93,18 +94,21 @@ plan(M, Tasks0, Options, Result) :-
             ->  true
             ;   Follow = follow([], 1)                  % more tasks than actions: nothing fits
             ),
-            state_hash(M, Hash),
-            empty_assoc(Open),
-            (   seek(Agenda, M, Search, 0, Open-Hash, Follow, Steps, 0, Cost)
-            ->  plan_result(Steps, Roots, Cost, Decompose, Result0)
-            ;   arg(4, Search, Failure),
-                failure_text(Failure, Reason),
-                Result0 = _{status:impasse, reason:Reason, timed_out:false}
-            ) ),
+            with_store(M, search(M, Agenda, Search, Follow, Roots, Decompose, Result0), true) ),
           Error,
           error_result(Error, Options, Result0)),
     arg(1, Search, Nodes),
     Result = Result0.put(nodes, Nodes).
+
+search(M, Agenda, Search, Follow, Roots, Decompose, Result) :-
+    store_hash(Hash),
+    empty_assoc(Open),
+    (   seek(Agenda, M, Search, 0, Open-Hash, Follow, Steps, 0, Cost)
+    ->  plan_result(Steps, Roots, Cost, Decompose, Result)
+    ;   arg(4, Search, Failure),
+        failure_text(Failure, Reason),
+        Result = _{status:impasse, reason:Reason, timed_out:false}
+    ).
 
 plan_result(Steps, Roots, Cost, Decompose, Result) :-
     findall(Text, ( member(a(_, A), Steps), term_text(A, Text) ), Texts),
@@ -252,8 +256,8 @@ seek([t(Id, T, K)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
     (   primitive(M, T)
     ->  (   given_action(Search, Id, T), next_action(Follow, T, Follow1)
         ->  (   M:'$op'(T, Del, Add)
-            ->  change(M, Del, Add, Removed, Added),
-                rehash(Removed, Added, H, H1),
+            ->  store_change(Del, Add, Removed, _),
+                store_hash(H1),
                 goal_still_reachable(M, Search, Depth, Removed, Ts),
                 action_cost(M, T, AC),
                 C1 is C0 + AC,
