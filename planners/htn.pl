@@ -2,8 +2,8 @@
           [ htn_plan/4                          % +Module, +Tasks, +Options, -Result
           ]).
 :- use_module(library(aggregate), [aggregate_all/3]).
-:- use_module(library(assoc), [empty_assoc/1, get_assoc/3, put_assoc/4, del_assoc/4, list_to_assoc/2]).
-:- use_module(library(apply), [maplist/3, exclude/3, foldl/4]).
+:- use_module(library(assoc), [get_assoc/3, list_to_assoc/2]).
+:- use_module(library(apply), [maplist/2, maplist/3, exclude/3]).
 :- use_module(library(yall)).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [append/3, member/2]).
@@ -12,7 +12,7 @@
 :- use_module(midca_pl(state), [fluent/2]).
 :- use_module(midca_pl(store), [with_store/3, store_change/4, store_hash/1]).
 :- use_module(midca_pl(source), [source/5]).
-:- use_module(midca_pl(compile), [method_clause/5, domain_action/6]).
+:- use_module(midca_pl(compile), [method_clause/5, domain_action/6, method_key/3]).
 :- use_module(midca_pl(util), [term_text/2, text_term/2, in_worker/2, message_text/2]).
 
 /** <module> A SHOP2-style HTN planner over a domain module
@@ -80,44 +80,69 @@ plan(M, Tasks0, Options, Result) :-
     get_time(T0),
     Deadline is T0 + MaxSeconds,
     (   Follow0 == free, TreeRoots == none -> Memo = memo(0, []) ; Memo = none ),
-    Search = search(0, MaxNodes, Deadline, none, 0, Goal, Tree, Memo),
+    (   current_predicate(M:cost/2) -> Costs = true ; Costs = false ),
+    (   Decompose == true -> Record = steps ; Record = actions ),
+    Search = search(0, MaxNodes, Deadline, none, 0, Goal, Tree, Memo, M, Costs, Record),
     retractall(dead(_, _)),
+    retractall(operator_head(_)),
+    forall(clause(M:'$op'(H, _, _), _), assertz(operator_head(H))),
+    remember_methods(M),
     catch(( maplist(text_term, Tasks0, Tasks),      % tasks come from Python as text
             maplist(text_term, Goal0, Goal),
             given_tree(TreeRoots, TreeSteps, Tree),
-            subtasks(Search, root, Tasks, Agenda0, Roots),
-            keyed(Search, Agenda0, [], Agenda),
+            subtasks(Search, root, Tasks, [], Agenda, Roots),
             (   Follow0 == free
             ->  Follow = free
             ;   maplist(text_term, Follow0, Actions),
-                room_for(follow(Actions, 0), M, Tasks, Follow, Search, 0)
+                room_for(follow(Actions, 0), Tasks, Follow, Search, 0)
             ->  true
             ;   Follow = follow([], 1)                  % more tasks than actions: nothing fits
             ),
-            with_store(M, search(M, Agenda, Search, Follow, Roots, Decompose, Result0), true) ),
+            search(Agenda, Search, Follow, Roots, Result0) ),
           Error,
           error_result(Error, Options, Result0)),
     arg(1, Search, Nodes),
     Result = Result0.put(nodes, Nodes).
 
-search(M, Agenda, Search, Follow, Roots, Decompose, Result) :-
-    store_hash(Hash),
-    empty_assoc(Open),
-    (   seek(Agenda, M, Search, 0, Open-Hash, Follow, Steps, 0, Cost)
-    ->  plan_result(Steps, Roots, Cost, Decompose, Result)
+%   search(+Agenda, +Search, +Follow, +Roots, -Result): no choice point
+%   comes between the store's making and the search (see with_store/3).
+
+search(Agenda, Search, Follow, Roots, Result) :-
+    arg(9, Search, M),
+    (   with_store(M, ( seek(Agenda, Search, 0, [], Follow, Steps, 0, Cost),
+                        plan_result(Steps, Search, Roots, Cost, Result) ),
+                   true)
+    ->  true
     ;   arg(4, Search, Failure),
         failure_text(Failure, Reason),
         Result = _{status:impasse, reason:Reason, timed_out:false}
     ).
 
-plan_result(Steps, Roots, Cost, Decompose, Result) :-
-    findall(Text, ( member(a(_, A), Steps), term_text(A, Text) ), Texts),
-    Result0 = _{status:plan, actions:Texts, cost:Cost},
-    (   Decompose == true
+%   plan_result(+Steps, +Search, +Roots, +Cost, -Result): the actions go
+%   back as one text, a line each (quoted atoms never hold a newline), which
+%   Python splits: one text per action made and converted costs more than
+%   planning them.
+
+plan_result(Steps, Search, Roots, Cost, Result) :-
+    arg(11, Search, Record),
+    (   Record == steps
+    ->  findall(A, member(a(_, A), Steps), Actions)
+    ;   Actions = Steps
+    ),
+    lines_text(Actions, Text),
+    Result0 = _{status:plan, actions:Text, cost:Cost},
+    (   Record == steps
     ->  maplist(step_dict, Steps, Dicts),
         Result = Result0.put(_{roots:Roots, steps:Dicts})
     ;   Result = Result0
     ).
+
+lines_text(Terms, Text) :-
+    with_output_to(string(Text), maplist(write_line, Terms)).
+
+write_line(T) :-
+    write_term(T, [quoted(true), spacing(standard)]),
+    nl.
 
 step_dict(a(Id, A), _{id:Id, action:Text}) :-
     term_text(A, Text).
@@ -144,27 +169,41 @@ error_reason(Error, Reason) :-
     message_text(Error, Text),
     format(string(Reason), "a precondition raised an error: ~w", [Text]).
 
-%   subtasks(+Search, +Parent, +Tasks, -Agenda, -Ids): each task as t(Id,
-%   Task), with an id no other task of the search has, or, checking a given
-%   tree, the ids the tree gives Parent's children (root: the roots').
+%   subtasks(+Search, +Parent, +Tasks, +Rest, -Agenda, -Ids): Agenda is
+%   each task as t(Id, Task, Key) followed by Rest.  Id is an id no other
+%   task of the search has when the decomposition is recorded (else 0), or,
+%   checking a given tree, the id the tree gives that child of Parent
+%   (root: the roots').  Key is the agenda's key from that task on (see
+%   Dead ends), none unless dead ends are remembered.
 
-subtasks(Search, Parent, Tasks, Agenda, Ids) :-
+subtasks(Search, Parent, Tasks, Rest, Agenda, Ids) :-
     arg(7, Search, Tree),
-    (   Tree == none
-    ->  numbered(Tasks, Search, Agenda, Ids)
-    ;   Tree = tree(Roots, Steps),
+    arg(8, Search, Memo),
+    (   Memo == none -> RK = none ; agenda_key(Rest, RK) ),
+    (   Tree \== none
+    ->  Tree = tree(Roots, Steps),
         (   Parent == root -> Ids = Roots ; get_assoc(Parent, Steps, m(_, _, Ids)) ),
         (   length(Tasks, N), length(Ids, N)
-        ->  pairs_agenda(Ids, Tasks, Agenda)
+        ->  given_ids(Ids, Tasks, Rest, RK, Agenda, _)
         ;   length(Tasks, N), length(Ids, K),
             failed(Search, 0, tree_children(Parent, N, K)),
             fail
         )
+    ;   arg(11, Search, steps)
+    ->  numbered(Tasks, Search, Ids),
+        given_ids(Ids, Tasks, Rest, RK, Agenda, _)
+    ;   unnumbered(Tasks, Rest, RK, Agenda, _)
     ).
 
-pairs_agenda([], [], []).
-pairs_agenda([Id|Ids], [T|Ts], [t(Id, T, _)|Agenda]) :-
-    pairs_agenda(Ids, Ts, Agenda).
+given_ids([], [], Rest, K, Rest, K).
+given_ids([Id|Ids], [T|Ts], Rest, RK, [t(Id, T, K)|Agenda], K) :-
+    given_ids(Ids, Ts, Rest, RK, Agenda, K1),
+    link_key(K1, T, K).
+
+unnumbered([], Rest, K, Rest, K).
+unnumbered([T|Ts], Rest, RK, [t(0, T, K)|Agenda], K) :-
+    unnumbered(Ts, Rest, RK, Agenda, K1),
+    link_key(K1, T, K).
 
 %   given_tree(+Roots, +Steps, -Tree): none, or tree(Roots, Assoc) of the
 %   steps by id: a(Action) or m(Task, Method, Children), as terms.
@@ -211,25 +250,28 @@ given_action(Search, Id, A) :-
         )
     ).
 
-%   numbered(+Tasks, +Search, -Agenda, -Ids): each task as t(Id, Task, _), with
-%   an id no other task of the search has (its key is set by keyed/4).
+%   numbered(+Tasks, +Search, -Ids): an id for each task that no other task
+%   of the search has.
 
-numbered([], _, [], []).
-numbered([T|Ts], Search, [t(Id, T, _)|Agenda], [Id|Ids]) :-
+numbered([], _, []).
+numbered([_|Ts], Search, [Id|Ids]) :-
     arg(5, Search, Id),
     Next is Id + 1,
     nb_setarg(5, Search, Next),
-    numbered(Ts, Search, Agenda, Ids).
+    numbered(Ts, Search, Ids).
 
-%   seek(+Agenda, +M, +Search, +Depth, +Open-Hash, +Follow, -Steps, +Cost0, -Cost)
+%   seek(+Agenda, +Search, +Depth, +Open, +Follow, -Steps, +Cost0, -Cost)
 %
-%   Depth counts the actions applied.  Open holds the ground compound tasks
-%   being decomposed (whose end marker '$end'(Key, _) is still on the agenda),
-%   keyed Task-StateHash (the hash of the state it was decomposed in), its
-%   value the node count when it was opened; Hash is the hash of the state
-%   now.  Follow is `free` (planning) or follow(Actions,
-%   Pending): the actions still to match and how many primitive tasks the
-%   agenda holds.
+%   Depth counts the actions applied.  Search holds what the whole search
+%   shares (search/11 in plan/4: counters, limits, the module).  Open is
+%   the stack of the ground compound tasks being decomposed, innermost
+%   first, each (Task-Hash)-Opened: Hash is the hash of the state it was
+%   decomposed in and Opened the node count then; its end marker '$end'(_)
+%   is on the agenda after its subtasks, and pops it.  Follow is `free`
+%   (planning) or follow(Actions, Pending): the actions still to match and
+%   how many primitive tasks the agenda holds.  Steps are the actions done,
+%   or, when the decomposition is recorded, a(Id, Action) and m(Id, Task,
+%   Method, ChildIds) in the order they were done.
 %
 %   When planning, a task met again, inside its own decomposition, in the
 %   same state, is a loop and is not decomposed again.  When following a
@@ -237,79 +279,162 @@ numbered([T|Ts], Search, [t(Id, T, _)|Agenda], [Id|Ids]) :-
 %   instead, as every primitive task of the agenda takes one of the actions,
 %   an agenda with more of them than actions are left is a dead end.  That
 %   bounds a left recursion by the plan's length.
+%
+%   The state is the store of midca/logic/pl/store.pl: an action changes it
+%   with setarg/3, so that backtracking undoes it without a choice point,
+%   and the frames of a deterministic stretch of search are reclaimed.
 
-seek([], M, Search, Depth, _, Follow, [], Cost, Cost) :-
+seek([], Search, Depth, _, Follow, [], Cost, Cost) :-
     (   Follow == free -> true
     ;   Follow = follow([], _) -> true
     ;   Follow = follow([Next|_], _), failed(Search, Depth, follow_longer(Next)), fail
     ),
     arg(6, Search, Goal),
-    (   unmet(M, Goal, []) -> true
-    ;   unmet(M, Goal, Unmet), failed(Search, Depth, goal(Unmet)), fail
+    (   Goal == []
+    ->  true
+    ;   arg(9, Search, M),
+        (   unmet(M, Goal, []) -> true
+        ;   unmet(M, Goal, Unmet), failed(Search, Depth, goal(Unmet)), fail
+        )
     ).
-seek(['$end'(Key, _)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
+seek(['$end'(_)|Ts], Search, Depth, [_|Open], Follow, Steps, C0, C) :-
     !,
-    del_assoc(Key, Open, _, Open1),
-    seek(Ts, M, Search, Depth, Open1-H, Follow, Steps, C0, C).
-seek([t(Id, T, K)|Ts], M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
+    seek(Ts, Search, Depth, Open, Follow, Steps, C0, C).
+seek([t(Id, T, K)|Ts], Search, Depth, Open, Follow, Steps, C0, C) :-
     tick(Search),
-    (   primitive(M, T)
-    ->  (   given_action(Search, Id, T), next_action(Follow, T, Follow1)
-        ->  (   M:'$op'(T, Del, Add)
-            ->  store_change(Del, Add, Removed, _),
-                store_hash(H1),
-                goal_still_reachable(M, Search, Depth, Removed, Ts),
-                action_cost(M, T, AC),
-                C1 is C0 + AC,
-                Steps = [a(Id, T)|Steps1],
-                D1 is Depth + 1,
-                seek(Ts, M, Search, D1, Open-H1, Follow1, Steps1, C1, C)
-            ;   failed(Search, Depth, precondition(T)),
-                fail
-            )
-        ;   failed(Search, Depth, follow(T, Follow)),
+    (   \+ \+ operator_head(T)
+    ->  act(Id, T, Ts, Search, Depth, Open, Follow, Steps, C0, C)
+    ;   Follow == free, over_objects(T)
+    ->  store_hash(H),
+        Key = T-H,
+        (   memberchk(Key-Opened, Open)
+        ->  depends_on_open(Search, [Key-Opened]),
+            failed(Search, Depth, loop(T)),
             fail
-        )
-    ;   Follow == free, over_objects(T), get_assoc(T-H, Open, Opened)
-    ->  depends_on_open(Search, [(T-H)-Opened]),
-        failed(Search, Depth, loop(T)),
-        fail
-    ;   integer(K)
-    ->  Node is (K * 0x9E3779B97F4A7C15 + H) /\ 0xffffffffffffff,
-        arg(1, Search, Serial),
-        (   dead(Node, Keys),
-            still_open(Keys, Open, Refs)
-        ->  depends_on_open(Search, Refs),
-            failed(Search, Depth, dead_end(T)),
-            fail
-        ;   enter_node(Search, Outer),
-            (   decompose(Id, T, Ts, M, Search, Depth, Open-H, Follow, Steps, C0, C)
-            ;   leave_dead(Search, Outer, Serial, Node),    % every decomposition failed
+        ;   integer(K)
+        ->  Node is (K * 0x9E3779B97F4A7C15 + H) /\ 0xffffffffffffff,
+            arg(1, Search, Serial),
+            (   dead(Node, Keys),
+                still_open(Keys, Open, Refs)
+            ->  depends_on_open(Search, Refs),
+                failed(Search, Depth, dead_end(T)),
                 fail
+            ;   enter_node(Search, Outer),
+                (   decompose(Id, T, Ts, Search, Depth, Open, Key, Follow, Steps, C0, C)
+                ;   leave_dead(Search, Outer, Serial, Node),    % every decomposition failed
+                    fail
+                )
             )
+        ;   decompose(Id, T, Ts, Search, Depth, Open, Key, Follow, Steps, C0, C)
         )
-    ;   decompose(Id, T, Ts, M, Search, Depth, Open-H, Follow, Steps, C0, C)
+    ;   decompose(Id, T, Ts, Search, Depth, Open, none, Follow, Steps, C0, C)
     ).
 
-decompose(Id, T, Ts, M, Search, Depth, Open-H, Follow, Steps, C0, C) :-
+%   act(+Id, +Action, +Agenda, ...): apply a primitive task with its operator.
+
+act(Id, T, Ts, Search, Depth, Open, Follow, Steps, C0, C) :-
+    (   given_action(Search, Id, T), next_action(Follow, T, Follow1)
+    ->  arg(9, Search, M),
+        (   M:'$op'(T, Del, Add)
+        ->  store_change(Del, Add, Removed, _),
+            goal_still_reachable(M, Search, Depth, Removed, Ts),
+            action_cost(Search, M, T, C0, C1),
+            (   arg(11, Search, actions)
+            ->  Steps = [T|Steps1]
+            ;   Steps = [a(Id, T)|Steps1]
+            ),
+            D1 is Depth + 1,
+            seek(Ts, Search, D1, Open, Follow1, Steps1, C1, C)
+        ;   failed(Search, Depth, precondition(T)),
+            fail
+        )
+    ;   failed(Search, Depth, follow(T, Follow)),
+        fail
+    ).
+
+%   decompose(+Id, +Task, +Agenda, +Search, +Depth, +Open, +Key, ...): the
+%   methods of Task, in order; Key is Task-Hash when Task is to be open
+%   while its subtasks are done (see seek/8), else none.
+
+decompose(Id, T, Ts, Search, Depth, Open, Key, Follow, Steps, C0, C) :-
+    arg(9, Search, M),
     (   given_step(Search, Id, T, Name),
-        M:'$method'(T, Name, Subtasks)
-    *-> subtasks(Search, Id, Subtasks, Agenda0, Ids),
-        Steps = [m(Id, T, Name, Ids)|Steps1],
-        room_for(Follow, M, Subtasks, Follow1, Search, Depth),
-        (   Follow == free, over_objects(T)
-        ->  arg(1, Search, Opened),                  % when: see Dead ends
-            put_assoc(T-H, Open, Opened, Open1),
-            Rest = ['$end'(T-H, RK)|Ts],
-            agenda_key(Ts, RK)
-        ;   Open1 = Open,
+        method(M, T, Name, Subtasks)
+    *-> room_for(Follow, Subtasks, Follow1, Search, Depth),
+        (   Key == none
+        ->  Open1 = Open,
             Rest = Ts
+        ;   arg(1, Search, Opened),                  % when: see Dead ends
+            Open1 = [Key-Opened|Open],
+            agenda_key(Ts, RK),
+            Rest = ['$end'(RK)|Ts]
         ),
-        keyed(Search, Agenda0, Rest, Ts1),
-        seek(Ts1, M, Search, Depth, Open1-H, Follow1, Steps1, C0, C)
+        subtasks(Search, Id, Subtasks, Rest, Ts1, Ids),
+        (   arg(11, Search, actions)
+        ->  Steps1 = Steps
+        ;   Steps = [m(Id, T, Name, Ids)|Steps1]
+        ),
+        seek(Ts1, Search, Depth, Open1, Follow1, Steps1, C0, C)
     ;   failed(Search, Depth, no_method(T, M)),
         fail
     ).
+
+%   method(+M, +Task, ?Name, -Subtasks) is nondet.
+%
+%   The methods of Task in file order, as M:'$method'/3 gives them, but
+%   with no choice point left for the methods after one whose precondition
+%   held deterministically when none of them applies in this state: they
+%   would fail when backtracked into, as the state is then the same, and
+%   the choice point would keep every frame of the search below it alive
+%   (a planner that decomposes deterministically would grow with its plan).
+%   A later method whose precondition raises an error counts as applying.
+
+method(M, T, Name, Subtasks) :-
+    functor(T, F, A),
+    method_names(F, A, Methods),
+    (   nonvar(Name)
+    ->  memberchk(Key-Name, Methods),
+        M:'$method_key'(Key, T, Subtasks)
+    ;   alternatives(Methods, M, T, Name, Subtasks)
+    ).
+
+alternatives([Key-N], M, T, N, Subtasks) :-
+    !,
+    M:'$method_key'(Key, T, Subtasks).
+alternatives([Key-N|Ms], M, T, Name, Subtasks) :-
+    copy_term(T, T0),                       % the task before the method binds it
+    prolog_current_choice(Before),
+    (   prolog_current_choice(Or),
+        M:'$method_key'(Key, T, Subtasks),
+        prolog_current_choice(After),
+        (   After == Or,                    % the method left no choice point of its own
+            \+ later_applies(Ms, M, T0)
+        ->  prolog_cut_to(Before)           % so the disjunction's is all there is
+        ;   true
+        ),
+        Name = N
+    ;   alternatives(Ms, M, T, Name, Subtasks)
+    ).
+
+later_applies(Ms, M, T) :-
+    member(Key-_, Ms),
+    catch(\+ \+ M:'$method_key'(Key, T, _), _, true),
+    !.
+
+%   method_names(?Name, ?Arity, ?Methods): the methods of the tasks
+%   Name/Arity, in file order, each Key-Method with Key its method_key/3
+%   (set by plan/4).
+
+:- thread_local method_names/3.
+
+remember_methods(M) :-
+    retractall(method_names(_, _, _)),
+    findall(F/A-(Key-Name),
+            ( clause(M:'$method'(H, Name, _), _), functor(H, F, A), method_key(F/A, Name, Key) ),
+            Pairs),
+    forall(( member(F/A-_, Pairs), \+ method_names(F, A, _) ),
+           ( findall(KN, member(F/A-KN, Pairs), Methods),
+             assertz(method_names(F, A, Methods)) )).
 
 %   Dead ends.  When planning, a compound task whose every decomposition
 %   failed is remembered with the state and the tasks after it: met again
@@ -353,7 +478,7 @@ new_refs([R|Rs], Known, New) :-
 
 still_open([], _, []).
 still_open([Key|Keys], Open, [Key-Opened|Refs]) :-
-    get_assoc(Key, Open, Opened),
+    memberchk(Key-Opened, Open),
     still_open(Keys, Open, Refs).
 
 enter_node(Search, Outer) :-
@@ -382,19 +507,10 @@ leave_dead(Search, Outer, Serial, Node) :-
     append(New, Outer, Deps),
     nb_setarg(2, Memo, Deps).
 
-keyed(Search, Agenda0, Rest, Agenda) :-
-    arg(8, Search, Memo),
-    agenda_key(Rest, RK),
-    (   Memo == none
-    ->  RK0 = none
-    ;   RK0 = RK
-    ),
-    link_keys(Agenda0, RK0, _),
-    append(Agenda0, Rest, Agenda).
+%   link_key(+Key0, +Task, -Key): the key of an agenda that is Task before an
+%   agenda whose key is Key0.
 
-link_keys([], K, K).
-link_keys([t(_, T, K)|Ts], K0, K) :-
-    link_keys(Ts, K0, K1),
+link_key(K1, T, K) :-
     (   integer(K1), over_objects(T)
     ->  term_hash(T, X),
         K is ((K1 xor X) * 0x100000001B3) /\ 0xffffffffffffff
@@ -415,7 +531,7 @@ over_objects(T) :-
 
 agenda_key([], 0).
 agenda_key([t(_, _, K)|_], K).
-agenda_key(['$end'(_, K)|_], K).
+agenda_key(['$end'(K)|_], K).
 
 %   goal_still_reachable(+M, +Search, +Depth, +Removed, +Agenda): no atom of
 %   the goal that the last action removed is out of reach of every task
@@ -467,33 +583,17 @@ general_call(S, G) :-
     maplist([X, Y]>>( compound(X) -> true ; Y = X ), As, Bs),
     G =.. [N|Bs].
 
-%   state_hash(+M, -Hash): the sum of the hashes of the state's facts, kept
-%   up to date by rehash/4 as actions change them, so that telling whether
-%   the state is one seen before costs nothing like comparing states.
+%   operator_head(?Head): Head is the head of an operator of the module
+%   planned in (set by plan/4): a task that unifies with one is primitive.
 
-state_hash(M, Hash) :-
-    aggregate_all(sum(X), ( fluent(M, N/A), functor(G, N, A), M:G, fact_hash(G, X) ), Hash).
-
-rehash(Removed, Added, H0, H) :-
-    foldl([F, S0, S]>>(fact_hash(F, X), S is S0 - X), Removed, H0, H1),
-    foldl([F, S0, S]>>(fact_hash(F, X), S is S0 + X), Added, H1, H).
-
-%   fact_hash(+Fact, -X): 48 bits of hash, from two of term_hash/2's 24.
-
-fact_hash(F, X) :-
-    term_hash(F, A),
-    term_hash(h(F), B),
-    X is A << 24 + B.
-
-primitive(M, T) :-
-    \+ \+ clause(M:'$op'(T, _, _), _).
+:- thread_local operator_head/1.
 
 %   room_for(+Follow0, +M, +Subtasks, -Follow): the agenda, with Subtasks
 %   added, still has no more primitive tasks than actions left to follow.
 
-room_for(free, _, _, free, _, _).
-room_for(follow(As, P0), M, Subtasks, follow(As, P), Search, Depth) :-
-    aggregate_all(count, ( member(S, Subtasks), primitive(M, S) ), N),
+room_for(free, _, free, _, _).
+room_for(follow(As, P0), Subtasks, follow(As, P), Search, Depth) :-
+    aggregate_all(count, ( member(S, Subtasks), \+ \+ operator_head(S) ), N),
     P is P0 + N,
     length(As, Left),
     (   P =< Left
@@ -518,8 +618,8 @@ unmet(M, Goal, Unmet) :-
 holds(M, not(A)) :- !, \+ M:A.
 holds(M, A) :- M:A, !.
 
-action_cost(M, A, C) :-
-    (   current_predicate(M:cost/2), M:cost(A, C0), number(C0) -> C = C0 ; C = 1 ).
+action_cost(Search, M, A, C0, C) :-
+    (   arg(10, Search, true), M:cost(A, AC), number(AC) -> C is C0 + AC ; C is C0 + 1 ).
 
 %   tick(+Search): count a node; every 1024 nodes compare with the deadline.
 

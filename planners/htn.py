@@ -35,5 +35,6 @@ def plan(domain: Domain, state: Iterable[str], goal_or_tasks, limits: Limits,
     stats = {"nodes": r["nodes"]}
     if r["status"] == "plan":
         done = {"roots": list(r["roots"]), "steps": [dict(s) for s in r["steps"]]} if decomposition else None
-        return Plan(tuple(r["actions"]), r["cost"], stats=stats, decomposition=done)
+        actions = r["actions"].split("\n")[:-1]     # one line an action (htn.pl's plan_result/5)
+        return Plan(tuple(actions), r["cost"], stats=stats, decomposition=done)
     return Impasse(r["reason"], stats=stats, timed_out=r.get("timed_out") == "true")

@@ -2,6 +2,7 @@
           [                                     % Compiling a loaded domain
             compile_operators/1,                % +Module
             compile_methods/1,                  % +Module
+            method_key/3,                       % +Name/Arity, +Method, -Key
                                                 % The vocabulary's clauses
             action_clause/6,                    % ?Clause, ?Kind, ?Head, ?Pre, ?Del, ?Add
             method_clause/5,                    % ?Clause, ?Task, ?Name, ?Pre, ?Subtasks
@@ -137,7 +138,10 @@ var_name(V, Vs, Name) :-
 %   Compile every method loaded into Module into one clause of
 %   '$method'/3 per method.  The branches of a named method are its clauses
 %   with the same task and name, in file order; an unnamed method has one
-%   branch.
+%   branch.  Each is also a clause of '$method_key'(Key, Task, Subtasks),
+%   Key its method_key/3: a planner that calls one method at a time finds
+%   it by first-argument indexing, with no choice point left for the other
+%   methods of the same task.
 
 compile_methods(M) :-
     findall(Key-b(T, Pre, Subs, Line),
@@ -176,13 +180,23 @@ group_in_order([K-B|Ps], Acc, Groups) :-
     ;   group_in_order(Ps, [K-[B]|Acc], Groups)
     ).
 
-assert_method(M, _/_-Name0, Branches) :-
+assert_method(M, F/A-Name0, Branches) :-
     Branches = [b(_, _, _, Line)|_],
     ( Name0 = (_:_) -> format(atom(Name), 'line ~w', [Line]) ; Name = Name0 ),
     findall(T, member(b(T, _, _, _), Branches), [T0|Ts]),
     foldl([T1, G0, G]>>term_subsumer(T1, G0, G), Ts, T0, Task),   % for first-argument indexing
     branches_goal(Branches, Task, Subs, Body),
-    assertz(M:('$method'(Task, Name, Subs) :- Body)).
+    assertz(M:('$method'(Task, Name, Subs) :- Body)),
+    method_key(F/A, Name, Key),
+    assertz(M:('$method_key'(Key, Task, Subs) :- Body)).
+
+%!  method_key(+Name/Arity, +Method, -Key) is det.
+%
+%   Key is the atom that names the method Method of the tasks Name/Arity
+%   in '$method_key'/3.
+
+method_key(F/A, Method, Key) :-
+    format(atom(Key), '~q/~q ~q', [F, A, Method]).
 
 branches_goal([], _, _, fail).
 branches_goal([b(T, Pre, S, _)|Bs], Task, Subs, (((Task = T, PreGoal) *-> Subs = S) ; Rest)) :-

@@ -73,7 +73,7 @@ fresh_module(Name, M) :-
     M:op(0, fx, table),          % `table` is a place in many domains, not tabling
     M:use_module(library(lists)),
     M:use_module(library(apply)),
-    M:dynamic([goal/1, param/2, '$op'/3, '$event'/3, '$method'/3]).
+    M:dynamic([goal/1, param/2, '$op'/3, '$event'/3, '$method'/3, '$method_key'/3]).
 
 next_generation(G) :-
     ( retract(generation(G0)) -> true ; G0 = 0 ),

@@ -4,7 +4,7 @@
             store_apply/2,                      % +Deletes, +Adds
             store_hash/1                        % -Hash
           ]).
-:- use_module(library(apply), [foldl/4, foldl/5, maplist/2, maplist/3]).
+:- use_module(library(apply), [foldl/4, foldl/5, include/3, maplist/3]).
 :- use_module(library(error), [must_be/2, permission_error/3, instantiation_error/1]).
 :- use_module(library(lists), [append/2, append/3, member/2, reverse/2]).
 :- use_module(midca_pl(compile), [domain_action/6]).
@@ -23,16 +23,21 @@ itself, and an action leaves no choice point.
 
 The domain sees no difference: each such predicate gets a first clause
 that answers from the store while one is open in the calling thread
-(routed/3), so preconditions and axioms call on(X, Y) as before.  A fact
-is found through its first argument: each first argument (an object) is
-given a slot once, in a dynamic table (hashed in C), and a predicate
-keeps, per slot, the list of its facts with that first argument, oldest
-first.  A call with the first argument unbound walks a log of the
+(holds/2 and its kin), so preconditions and axioms call on(X, Y) as
+before.  A fact is found through its first argument: each first argument
+(an object) is given a slot once, in a dynamic table (hashed in C), and a
+predicate keeps, per slot, the list of its facts with that first argument,
+oldest first.  A call with the first argument unbound walks a log of the
 predicate's facts in the order they were added, the order a dynamic
-predicate would answer in; the log is made when first asked for and
-dropped when left unused.  The store also keeps the exclusive or of a
-48-bit hash of every fact, which a planner uses to know a state seen
-before.
+predicate answers in; the log is made when first asked for and dropped
+when left unused.  The store also keeps the exclusive or of a 48-bit hash
+of every fact, which a planner uses to know a state seen before.
+
+setarg/3 is trailed, and the value it replaces kept, whenever a choice
+point is younger than the term it changes.  So the store is made after the
+last choice point before the goal, and it is changed only where no choice
+point of its own is pending (never inside the condition of an
+if-then-else): a search that leaves no choice point leaves no trail.
 
 The module's own facts are not touched while the store is open (the
 routing clauses hide them), so that other threads, and an error, leave
@@ -45,25 +50,24 @@ R = [handempty], A = [holding(a)], X = a.
 ```
 */
 
-%   The store of a thread is the global variable '$midca_store':
-%   '$store'(Now, Module, Id, Slots, Routes, P1, ..., Pn).  Now is
-%   now(Hash, Seq): the hash of the state and the number the next fact added
-%   gets; Slots the number of slots given so far (not restored by
-%   backtracking, as '$key'/3 is not); Routes the routing clauses; Pi one
-%   term per predicate stored:
+%   The store of a thread is in the global variable '$midca_store', as
+%   box('$store'(Hash, Module, Id, Slots, Seq, P1, ..., Pn)): Hash the hash of
+%   the state; Slots the number of slots given so far (not restored by
+%   backtracking, as '$key'/3 is not); Seq the number the next fact added
+%   gets; Pi one term per predicate stored (the box: see new_store/4):
 %
-%     - f0(Name, Entry, Initial) for an atom: Entry is its entry or none;
-%     - f(Name, Arity, Id, Slots, Log, Use, Initial) for a compound: Slots
-%       has as argument I the entries of the facts whose first argument has
-%       slot I, oldest first; Log is none or log(List, tail(Tail)), each entry
-%       added since it was made (Tail unbound), deleted ones marked; Use is
-%       use(Changes, Size, Dead), counts kept across backtracking that say
-%       when to compact or drop the log.
+%     - f0(Name, Entry) for an atom: Entry is its entry, or none;
+%     - f(Name, Arity, Id, Slots, Log, Use) for a compound: Slots has as
+%       argument I the entries of the facts whose first argument has slot
+%       I, oldest first; Log is none or log(List, tail(Tail)), each entry
+%       added since it was made (Tail unbound), the deleted ones marked; Use
+%       is use(Changes, Size, Dead), counts kept across backtracking that
+%       say when to compact or drop the log.
 %
-%   Initial lists the entries the store was opened with.  An entry is
-%   e(Fact, Alive, Seq, Hash, Ref): Alive is 1 until the fact is deleted
-%   while a log holds it (0), Seq orders entries by when they were added,
-%   Ref is the module's clause it came from (none for a fact added since).
+%   An entry is e(Fact, Alive, Seq, Hash, Ref): Alive is 1 until the fact
+%   is deleted while a log holds it (0), Seq orders entries by when they
+%   were added, Ref is the module's clause it came from (none for a fact
+%   added since).
 
 :- dynamic
     '$key'/3,                           % Key, StoreId, Slot
@@ -81,39 +85,26 @@ R = [handempty], A = [holding(a)], X = a.
 %   see Module's facts as they were before Goal.  One store at a time is
 %   open in a thread.
 %
+%   For a search over the state to leave nothing behind it, Goal should be
+%   the search itself, not wrapped in an if-then-else (see above).
+%
 %   @error permission_error(open, store, Module) if a store is open already.
 
 with_store(M, Goal, Keep) :-
     must_be(boolean, Keep),
-    (   nb_current('$midca_store', _)
+    (   b_getval('$midca_store', box(S0)), functor(S0, '$store', _)
     ->  permission_error(open, store, M)
     ;   true
     ),
-    setup_call_cleanup(open_store(M, S),
-                       once(( Goal, close_store(Keep, S) )),
-                       unroute(S)).
+    flag('$midca_store_id', Id, Id + 1),
+    changing_predicates(M, PIs),
+    setup_call_cleanup(foldl(route(M, Id), PIs, 6-[], _-Routes),
+                       once(( new_store(M, Id, PIs, S), Goal, close_store(Keep, S) )),
+                       unroute(Id, Routes)).
 
                  /*******************************
                  *            OPENING           *
                  *******************************/
-
-open_store(M, S) :-
-    flag('$midca_store_id', Id, Id + 1),
-    changing_predicates(M, PIs),
-    maplist(stored_facts(M), PIs, Factss),
-    length(PIs, NP),
-    Arity is NP + 5,
-    functor(S, '$store', Arity),
-    setarg(2, S, M),
-    setarg(3, S, Id),
-    setarg(5, S, []),
-    foldl(give_slots(Id), Factss, 0, NSlots),
-    setarg(4, S, NSlots),
-    Cap is NSlots + NSlots // 4 + 64,
-    foldl(load_predicate(S, Id, Cap), PIs, Factss, 6-(0-0), _-(Seq-Hash)),
-    setarg(1, S, now(Hash, Seq)),
-    foldl(route(M, S), PIs, 6, _),
-    b_setval('$midca_store', S).
 
 %   changing_predicates(+M, -PIs): Name/Arity of every predicate an operator
 %   of M adds or deletes, sorted; each is made dynamic.
@@ -126,6 +117,72 @@ changing_predicates(M, PIs) :-
             PIs0),
     sort(PIs0, PIs),
     forall(member(PI, PIs), catch(M:dynamic(PI), _, true)).
+
+%   route(+M, +Id, +PI, +I-Refs0, -I1-Refs): give PI a first clause that
+%   answers from the store of the calling thread while it is M's (else it
+%   falls through to the module's own facts); the store keeps PI as its
+%   argument I.
+
+route(M, Id, N/A, I-Refs, I1-[Ref|Refs]) :-
+    I1 is I + 1,
+    assertz('$stored'(N, A, Id, I)),
+    functor(H, N, A),
+    routed_call(A, H, P, Call),
+    asserta(M:(H :- b_getval('$midca_store', B), arg(1, B, St), arg(2, St, M), !, arg(I, St, P), Call), Ref).
+
+%   routed_call(+Arity, +Head, ?P, -Call): how the routing clause asks the
+%   store; atoms and the commonest arities without making the goal a term.
+
+routed_call(0, _, P, midca_store:holds0(P)) :- !.
+routed_call(1, H, P, midca_store:holds1(P, X)) :- !, arg(1, H, X).
+routed_call(2, H, P, midca_store:holds2(P, X, Y)) :- !, arg(1, H, X), arg(2, H, Y).
+routed_call(_, H, P, midca_store:holds(P, H)).
+
+%   unroute(+Id, +Refs): the module answers from its own facts again.
+
+unroute(Id, Refs) :-
+    forall(member(Ref, Refs), catch(erase(Ref), _, true)),
+    retractall('$key'(_, Id, _)),
+    retractall('$stored'(_, _, Id, _)),
+    nb_delete('$midca_store').
+
+%   new_store(+M, +Id, +PIs, -S): the store of PIs, the current store of
+%   this thread.  It is made here, inside once/1 of with_store/3, after
+%   every choice point that comes before the goal, and after the global
+%   variable is set: b_setval/2 freezes the stack below it, so that setarg/3
+%   on a term made before it is always trailed.  The variable holds a box,
+%   box(S), given S once S is made.
+
+new_store(M, Id, PIs, S) :-
+    no_store(Box),
+    b_setval('$midca_store', Box),
+    maplist(stored_facts(M), PIs, Factss),
+    length(PIs, NP),
+    Arity is NP + 5,
+    functor(S, '$store', Arity),
+    setarg(2, S, M),
+    setarg(3, S, Id),
+    foldl(give_slots(Id), Factss, 0, NSlots),
+    setarg(4, S, NSlots),
+    Cap is NSlots + NSlots // 4 + 64,
+    foldl(load_predicate(S, Id, Cap), PIs, Factss, 6-(0-0), _-(Seq-Hash)),
+    setarg(1, S, Hash),
+    setarg(5, S, Seq),
+    setarg(1, Box, S).
+
+%   no_store(-Box): the box of a thread with no store open: a routed call
+%   falls through to the module's facts (no module is called none).  A
+%   thread that never had a store gets it on its first routed call, from
+%   the hook below: routed calls use b_getval/2, as nb_current/2 would
+%   freeze the stack at each call (see new_store/4).
+
+no_store(box(none(none, none))).
+
+:- multifile user:exception/3.
+
+user:exception(undefined_global_variable, '$midca_store', retry) :-
+    no_store(Box),
+    nb_setval('$midca_store', Box).
 
 %   stored_facts(+M, +PI, -Facts): the facts of PI in M, as Fact-Ref, in
 %   the order the module has them.
@@ -154,23 +211,23 @@ give_slot(Id, F-_, N0, N) :-
 
 load_predicate(S, Id, Cap, N/A, Facts, I-(Seq0-H0), I1-(Seq-H)) :-
     I1 is I + 1,
-    assertz('$stored'(N, A, Id, I)),
-    foldl(entry, Facts, Entries, Seq0-H0, Seq-H),
+    foldl(entry(Id), Facts, Entries, Seq0-H0, Seq-H),
     (   A =:= 0
     ->  ( Entries = [E|_] -> true ; E = none ),
-        setarg(I, S, f0(N, E, E))
+        setarg(I, S, f0(N, E))
     ;   empty_slots(Cap, Slots),
-        reverse(Entries, Backwards),           % each put before the later ones
-        maplist(slot_push(Id, Slots), Backwards),   % (setarg/3: no forall/2)
-        setarg(I, S, f(N, A, Id, Slots, none, use(0, 0, 0), Entries))
+        reverse(Entries, Backwards),            % each put before the later ones
+        foldl(slot_push(Id), Backwards, Slots, _),
+        setarg(I, S, f(N, A, Id, Slots, none, use(0, 0, 0)))
     ).
 
-entry(F-Ref, e(F, 1, Seq0, X, Ref), Seq0-H0, Seq-H) :-
+entry(Id, F-Ref, e(F, 1, Seq0, X, Ref), Seq0-H0, Seq-H) :-
     Seq is Seq0 + 1,
-    fact_hash(F, X),
+    (   compound(F) -> arg(1, F, K), '$key'(K, Id, Slot) ; Slot = 0 ),
+    fact_hash(F, Slot, X),
     H is H0 xor X.
 
-slot_push(Id, Slots, E) :-
+slot_push(Id, E, Slots, Slots) :-           % (setarg/3 in a fold: forall/2 would undo it)
     arg(1, E, F),
     arg(1, F, K),
     '$key'(K, Id, Slot),
@@ -182,56 +239,77 @@ empty_slots(Cap, Slots) :-
     maplist(=([]), L),
     Slots =.. [slots|L].
 
-%   fact_hash(+Fact, -X): 48 bits of hash, from two of term_hash/2's 24.
+%   fact_hash(+Fact, +Slot, -X): 48 bits of hash for a fact whose first
+%   argument has Slot (0 for an atom): term_hash/2's 24 bits above 24 of
+%   the slot, which tell the facts of different objects apart for good.
 
-fact_hash(F, X) :-
+fact_hash(F, Slot, X) :-
     term_hash(F, A),
-    term_hash(h(F), B),
-    X is A << 24 \/ B.
-
-%   route(+M, +S, +PI, +I0, -I): give PI a first clause that answers from the
-%   store of the calling thread, if it is M's (else it falls through to the
-%   module's own facts).
-
-route(M, S, N/A, I, I1) :-
-    I1 is I + 1,
-    functor(H, N, A),
-    asserta(M:(H :- nb_current('$midca_store', St), arg(2, St, M), !, midca_store:routed(St, I, H)), Ref),
-    arg(5, S, Refs),
-    setarg(5, S, [Ref|Refs]).
-
-%   unroute(+S): the module answers from its own facts again.
-
-unroute(S) :-
-    arg(5, S, Refs),
-    forall(member(Ref, Refs), catch(erase(Ref), _, true)),
-    arg(3, S, Id),
-    retractall('$key'(_, Id, _)),
-    retractall('$stored'(_, _, Id, _)),
-    nb_delete('$midca_store').
+    X is A << 24 \/ (Slot /\ 0xffffff).
 
                  /*******************************
                  *           ANSWERING          *
                  *******************************/
 
-%   routed(+S, +I, ?Goal): Goal, a call of the predicate stored as argument
-%   I of S, holds in the store.
+%   holds0(+P), holds1(+P, ?X), holds2(+P, ?X, ?Y), holds(+P, ?Goal): a call
+%   of the predicate P stores holds in the store.  The routing clause of
+%   the predicate calls the one for its arity.
 
-routed(S, I, G) :-
-    arg(I, S, P),
-    holds(P, G).
+holds0(f0(_, E)) :-
+    E \== none.
 
-holds(f0(_, E, _), _) :-
+holds1(P, X) :-
+    (   atomic(X)                       % a fact p(X) at most: the slot says
+    ->  arg(3, P, Id),
+        '$key'(X, Id, Slot),
+        arg(4, P, Slots),
+        arg(Slot, Slots, L),
+        L \== []
+    ;   arg(1, P, N),
+        G =.. [N, X],
+        holds(P, G)
+    ).
+
+holds2(P, X, Y) :-
+    (   atomic(X)
+    ->  arg(3, P, Id),
+        '$key'(X, Id, Slot),
+        arg(4, P, Slots),
+        arg(Slot, Slots, L),
+        second(L, Y)
+    ;   arg(1, P, N),
+        G =.. [N, X, Y],
+        holds(P, G)
+    ).
+
+second([E|Es], Y) :-
+    (   Es == []                        % one fact with this first argument
+    ->  arg(1, E, F),
+        arg(2, F, Y)
+    ;   ground(Y)
+    ->  member(E1, [E|Es]), arg(1, E1, F), arg(2, F, Y0), Y0 == Y, !
+    ;   seconds(Es, E, Y)
+    ).
+
+seconds([], E, Y) :-
+    arg(1, E, F),
+    arg(2, F, Y).
+seconds([E1|Es], E, Y) :-
+    (   arg(1, E, F), arg(2, F, Y)
+    ;   seconds(Es, E1, Y)
+    ).
+
+holds(f0(_, E), _) :-
     E \== none.
 holds(P, G) :-
-    P = f(_, _, Id, Slots, _, _, _),
+    P = f(_, _, Id, Slots, _, _),
     arg(1, G, K),
     (   var(K)
     ->  scan(P, G)
     ;   ground(K)
     ->  '$key'(K, Id, Slot),
         arg(Slot, Slots, L),
-        (   L = [E]                     % one fact with this first argument
+        (   L = [E]
         ->  arg(1, E, G)
         ;   ground(G)
         ->  entry_of(L, G, _)
@@ -320,14 +398,17 @@ new_log(P, Entries, List) :-
 %   Apply a STRIPS effect, (S - Deletes) + Adds, to the store open in this
 %   thread; Removed and Added are the facts it really removed and added (a
 %   fact deleted that is not there removes nothing, one added that is there
-%   adds nothing).  Backtracking undoes it.
+%   adds nothing; a delete that is not ground removes the first fact that
+%   unifies, as retract/1 would).  Backtracking undoes it.
 
 store_change(Del, Add, Removed, Added) :-
-    b_getval('$midca_store', S),
-    arg(1, S, now(H0, Seq0)),
+    b_getval('$midca_store', box(S)),
+    arg(1, S, H0),
+    arg(5, S, Seq0),
     deletes(Del, S, Removed, H0, H1),
     adds(Add, S, Added, Seq0, Seq, H1, H),
-    setarg(1, S, now(H, Seq)).
+    setarg(1, S, H),
+    setarg(5, S, Seq).
 
 %!  store_apply(+Deletes, +Adds) is det.
 %
@@ -342,34 +423,36 @@ store_apply(Del, Add) :-
 %   exclusive or of its facts' 48-bit hashes.
 
 store_hash(H) :-
-    b_getval('$midca_store', S),
-    arg(1, S, now(H, _)).
+    b_getval('$midca_store', box(S)),
+    arg(1, S, H).
+
+%   Each change is found first (in a condition, changing nothing), then made
+%   (committed): see the module's comment.
 
 deletes([], _, [], H, H).
 deletes([D|Ds], S, Rs, H0, H) :-
     stored(S, D, P),
-    (   \+ ground(D)                    % as retract/1: the first fact that unifies
-    ->  (   holds(P, D) -> delete(P, D, X) ; fail )
-    ;   delete(P, D, X)
+    (   found(P, D, Where)
+    ->  unfact(P, P, Where, X),
+        Rs = [D|Rs1],
+        H1 is H0 xor X
+    ;   Rs = Rs1,
+        H1 = H0
     ),
-    !,
-    Rs = [D|Rs1],
-    H1 is H0 xor X,
     deletes(Ds, S, Rs1, H1, H).
-deletes([_|Ds], S, Rs, H0, H) :-
-    deletes(Ds, S, Rs, H0, H).
 
 adds([], _, [], Seq, Seq, H, H).
 adds([A|As], S, Rs, Seq0, Seq, H0, H) :-
     (   ground(A) -> true ; instantiation_error(A) ),
     stored(S, A, P),
-    (   holds(P, A)
-    ->  Rs = Rs1, Seq1 = Seq0, H1 = H0
-    ;   Rs = [A|Rs1],
+    (   place(P, S, A, Where)
+    ->  put(P, P, Where, A, Seq0, X),
+        Rs = [A|Rs1],
         Seq1 is Seq0 + 1,
-        fact_hash(A, X),
-        H1 is H0 xor X,
-        add(P, S, e(A, 1, Seq0, X, none))
+        H1 is H0 xor X
+    ;   Rs = Rs1,                           % there already
+        Seq1 = Seq0,
+        H1 = H0
     ),
     adds(As, S, Rs1, Seq1, Seq, H1, H).
 
@@ -384,20 +467,25 @@ stored(S, F, P) :-
         permission_error(modify, static_state, M:N/A)   % no operator changes it
     ).
 
-%   delete(+P, +Fact, -Hash): remove the ground Fact, there; Hash is its.
+%   found(+P, ?Fact, -Where): Fact is there (bound to the first that unifies
+%   when it is not ground): Where says how to delete it.
 
-delete(P, _, X) :-
-    P = f0(_, E, _),
-    !,
-    E \== none,
-    arg(4, E, X),
-    setarg(2, P, none).
-delete(P, F, X) :-
-    P = f(_, _, Id, Slots, Log, Use, _),
+found(f0(_, E), _, E) :-
+    E \== none.
+found(f(_, _, Id, Slots, _, _), F, in(Slot, L, E)) :-
     arg(1, F, K),
     '$key'(K, Id, Slot),
     arg(Slot, Slots, L),
-    entry_of(L, F, E),
+    (   ground(F)
+    ->  entry_of(L, F, E)
+    ;   member(E, L), arg(1, E, F)
+    ->  true
+    ).
+
+unfact(f0(_, _), P, E, X) :-
+    arg(4, E, X),
+    setarg(2, P, none).
+unfact(f(_, _, _, Slots, Log, Use), P, in(Slot, L, E), X) :-
     arg(4, E, X),
     without(L, E, L1),
     setarg(Slot, Slots, L1),
@@ -411,22 +499,29 @@ delete(P, F, X) :-
 without([E|Es], X, L) :-
     (   E == X -> L = Es ; L = [E|L1], without(Es, X, L1) ).
 
-%   add(+P, +S, +Entry): add Entry's fact, not there.
+%   place(+P, +S, +Fact, -Where): Fact is not there; Where says where it
+%   goes.  A new first argument gets its slot here (the table of slots only
+%   grows, backtracking or not).
 
-add(P, _, E) :-
-    P = f0(_, _, _),
-    !,
-    setarg(2, P, E).
-add(P, S, E) :-
-    P = f(_, _, Id, _, Log, Use, _),
-    arg(1, E, F),
+place(f0(_, E), _, _, f0) :-
+    E == none.
+place(f(_, _, Id, Slots, _, _), S, F, in(Slot, L)) :-
     arg(1, F, K),
     slot(K, Id, S, Slot),
-    arg(4, P, Slots0),
-    (   arg(Slot, Slots0, L)
+    (   arg(Slot, Slots, L)
+    ->  \+ ( member(E, L), arg(1, E, F0), F0 == F )
+    ;   L = []                              % beyond the slots: grown by put/6
+    ).
+
+put(f0(_, _), P, f0, F, Seq, X) :-
+    fact_hash(F, 0, X),
+    setarg(2, P, e(F, 1, Seq, X, none)).
+put(f(_, _, _, Slots0, Log, Use), P, in(Slot, L), F, Seq, X) :-
+    fact_hash(F, Slot, X),
+    E = e(F, 1, Seq, X, none),
+    (   arg(Slot, Slots0, _)
     ->  Slots = Slots0
-    ;   grow(P, Slot, Slots),
-        L = []
+    ;   grow(P, Slot, Slots)
     ),
     append(L, [E], L1),
     setarg(Slot, Slots, L1),
@@ -468,8 +563,8 @@ log_changed(P, Use) :-
     nb_setarg(1, Use, C),
     arg(2, Use, Size),
     (   C > 2 * Size + 64
-    ->  setarg(5, P, none),
-        nb_setarg(1, Use, 0)
+    ->  nb_setarg(1, Use, 0),
+        setarg(5, P, none)
     ;   true
     ).
 
@@ -478,14 +573,14 @@ log_changed(P, Use) :-
                  *******************************/
 
 %   close_store(+Keep, +S): with Keep true, make the module's facts the
-%   store's: erase those deleted, add those added, oldest first.
+%   store's: erase those gone or moved, add those added, oldest first.
 
 close_store(false, _).
 close_store(true, S) :-
     arg(2, S, M),
     functor(S, _, Arity),
     numlist(6, Arity, Is),
-    foldl(sync(S), Is, []-0, New-Erased),
+    foldl(sync(S, M), Is, []-0, New-Erased),
     (   New == [], Erased =:= 0
     ->  true
     ;   forget_state_text(M)
@@ -493,38 +588,50 @@ close_store(true, S) :-
     sort(3, @<, New, Sorted),
     forall(member(E, Sorted), ( arg(1, E, F), assertz(M:F) )).
 
-%   sync(+S, +I, +New0-Erased0, -New-Erased): erase the initial facts of
-%   predicate I that are gone (counted in Erased); New has the live entries
-%   added since the store was opened.
+%   sync(+S, +M, +I, +New0-Erased0, -New-Erased): erase the module's facts
+%   of predicate I that the store does not hold as they are (counted in
+%   Erased); New gets the entries added since the store was opened.
 
-sync(S, I, New0-Erased0, New-Erased) :-
+sync(S, M, I, New0-Erased0, New-Erased) :-
     arg(I, S, P),
+    pred_head(P, H),
+    findall(H-Ref, clause(M:H, true, Ref), Facts),
+    foldl(erase_gone(P), Facts, Erased0, Erased),
     live(P, Live),
-    maplist(keep, Live),
-    initial(P, Initial),
-    foldl(erase_gone, Initial, Erased0, Erased),
-    foldl(new_entry, Live, New0, New).
+    include(added_since, Live, Added),
+    append(Added, New0, New).
 
-keep(E) :-
-    setarg(2, E, keep).
+pred_head(f0(N, _), N).
+pred_head(f(N, A, _, _, _, _), H) :-
+    functor(H, N, A).
 
-erase_gone(E, N0, N) :-
-    (   arg(2, E, keep)
+erase_gone(P, F-Ref, N0, N) :-
+    (   kept(P, F, Ref)
     ->  N = N0
-    ;   arg(5, E, Ref),
-        erase(Ref),
+    ;   erase(Ref),
         N is N0 + 1
     ).
 
-new_entry(E, New0, New) :-
-    (   arg(5, E, none) -> New = [E|New0] ; New = New0 ).
+%   kept(+P, +Fact, +Ref): the store holds Fact as the module's clause Ref.
 
-live(f0(_, E, _), Live) :-
+kept(f0(_, E), _, Ref) :-
+    E \== none,
+    arg(5, E, Ref0),
+    Ref0 == Ref.
+kept(f(_, _, Id, Slots, _, _), F, Ref) :-
+    arg(1, F, K),
+    '$key'(K, Id, Slot),
+    arg(Slot, Slots, L),
+    member(E, L),
+    arg(5, E, Ref0),
+    Ref0 == Ref,
+    !.
+
+added_since(E) :-
+    arg(5, E, none).
+
+live(f0(_, E), Live) :-
     ( E == none -> Live = [] ; Live = [E] ).
-live(f(_, _, _, Slots, _, _, _), Live) :-
+live(f(_, _, _, Slots, _, _), Live) :-
     Slots =.. [_|Ls],
     append(Ls, Live).
-
-initial(f0(_, _, E), Initial) :-
-    ( E == none -> Initial = [] ; Initial = [E] ).
-initial(f(_, _, _, _, _, _, Initial), Initial).
