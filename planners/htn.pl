@@ -11,9 +11,11 @@
 :- use_module(library(option), [option/3]).
 :- use_module(midca_pl(state), [fluent/2]).
 :- use_module(midca_pl(store), [with_store/3, store_change/4, store_hash/1]).
+:- use_module(midca_pl(gamma), [remember_actions/3]).
 :- use_module(midca_pl(source), [source/5]).
 :- use_module(midca_pl(compile), [method_clause/5, domain_action/6, method_key/3]).
 :- use_module(midca_pl(util), [term_text/2, text_term/2, in_worker/2, message_text/2]).
+:- set_prolog_flag(optimise, true).      % arithmetic compiled inline (this file only)
 
 /** <module> A SHOP2-style HTN planner over a domain module
 
@@ -45,16 +47,20 @@ impasse that names the deepest task that could not be accomplished.
 %       plan (IPC 2020's, read by midca/lang/ipc.py): Roots are the ids of
 %       Tasks, Steps lists [Id, a, Action] and [Id, m, Task, Method, Children];
 %       each task must be done as its step says;
+%     - keep_state(Bool) (default true): with false, Module's state is left
+%       as it was before planning, rather than made the plan's final state;
 %     - decomposition(true): Result also has `roots`, the ids of Tasks, and
 %       `steps`, one dict per task in the order it was done: an action
 %       (`id`, `action`) or a method application (`id`, `task`, `method`,
 %       `children`, the ids of its subtasks), for IPC 2020's plan format.
 %
-%   Result is a dict: status plan, with actions (texts) and cost, or status
+%   Result is a dict: status plan, with actions (one text, an action a line,
+%   each followed by a newline) and cost, or status
 %   impasse with a reason (text) and timed_out (true when a limit of
 %   Options stopped the search, which says nothing of whether a plan
 %   exists); both with nodes, the number of search nodes.  Module's state
-%   is the plan's final state after.
+%   is the plan's final state after (see keep_state/1).  The text of the
+%   plan is remembered for kb_apply/4, which need not read it again.
 %
 %   A compound task met again in the same state, before any action that
 %   changes the state was applied since it was first decomposed, is not
@@ -82,6 +88,7 @@ plan(M, Tasks0, Options, Result) :-
     (   Follow0 == free, TreeRoots == none -> Memo = memo(0, []) ; Memo = none ),
     (   current_predicate(M:cost/2) -> Costs = true ; Costs = false ),
     (   Decompose == true -> Record = steps ; Record = actions ),
+    option(keep_state(Keep), Options, true),
     Search = search(0, MaxNodes, Deadline, none, 0, Goal, Tree, Memo, M, Costs, Record),
     retractall(dead(_, _)),
     retractall(operator_head(_)),
@@ -98,20 +105,21 @@ plan(M, Tasks0, Options, Result) :-
             ->  true
             ;   Follow = follow([], 1)                  % more tasks than actions: nothing fits
             ),
-            search(Agenda, Search, Follow, Roots, Result0) ),
+            search(Agenda, Search, Follow, Roots, Keep, Result0) ),
           Error,
           error_result(Error, Options, Result0)),
     arg(1, Search, Nodes),
     Result = Result0.put(nodes, Nodes).
 
-%   search(+Agenda, +Search, +Follow, +Roots, -Result): no choice point
-%   comes between the store's making and the search (see with_store/3).
+%   search(+Agenda, +Search, +Follow, +Roots, +Keep, -Result): no choice
+%   point comes between the store's making and the search (see
+%   with_store/3).
 
-search(Agenda, Search, Follow, Roots, Result) :-
+search(Agenda, Search, Follow, Roots, Keep, Result) :-
     arg(9, Search, M),
     (   with_store(M, ( seek(Agenda, Search, 0, [], Follow, Steps, 0, Cost),
                         plan_result(Steps, Search, Roots, Cost, Result) ),
-                   true)
+                   Keep)
     ->  true
     ;   arg(4, Search, Failure),
         failure_text(Failure, Reason),
@@ -130,6 +138,8 @@ plan_result(Steps, Search, Roots, Cost, Result) :-
     ;   Actions = Steps
     ),
     lines_text(Actions, Text),
+    arg(9, Search, M),
+    remember_actions(M, Text, Actions),
     Result0 = _{status:plan, actions:Text, cost:Cost},
     (   Record == steps
     ->  maplist(step_dict, Steps, Dicts),

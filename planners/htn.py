@@ -20,8 +20,10 @@ def plan(domain: Domain, state: Iterable[str], goal_or_tasks, limits: Limits,
     tasks = isinstance(goal_or_tasks, Tasks)
     goal = goal_or_tasks.goal if tasks else tuple(goal_or_tasks)
     domain.set_state(state, goal)
+    # keep_state(false): the module keeps the state just set (and its text, so that checking
+    # the plan from the same state does not read it again)
     options = [f"max_nodes({int(limits.max_nodes)})", f"max_seconds({float(limits.max_seconds)!r})",
-               f"max_stack({int(limits.max_stack_gb * 2**30)})"]
+               f"max_stack({int(limits.max_stack_gb * 2**30)})", "keep_state(false)"]
     if decomposition:
         options.append("decomposition(true)")
     given = ("none", []) if tree is None else (

@@ -67,6 +67,28 @@ def joined(state: Iterable[str]) -> str:
     return "[" + ",".join(state) + "]"
 
 
+def lines(actions: Iterable[str]) -> str | list[str]:
+    """Actions as one text, an action a line, which kb_apply/4 reads in one go (and does not
+    read at all when it is the plan the HTN planner just gave); a list if one holds a newline."""
+    actions = list(actions)
+    if any("\n" in a for a in actions):
+        return actions
+    return "".join(a + "\n" for a in actions)
+
+
+def _atoms(state) -> frozenset:
+    """A state from Prolog: one text, an atom a line (kb_apply/4), or a list of texts."""
+    if isinstance(state, str):
+        return frozenset(state.split("\n")[:-1])
+    return frozenset(state)
+
+
+def _transition(r: dict) -> "Transition":
+    if r["ok"] == "true":
+        return Transition(True, _atoms(r["state"]))
+    return Transition(False, _atoms(r["state"]), r["step"], r["action"], r["reason"])
+
+
 def _findings(dicts) -> list[Finding]:
     return [Finding(str(d["file"]), int(d["line"]), str(d["message"]), str(d["severity"]))
             for d in dicts]
@@ -155,9 +177,17 @@ class Domain:
 
     # -- state ---------------------------------------------------------------
     def set_state(self, state: Iterable[str], goal: Iterable[str] = ()) -> None:
-        """Make `state` the module's current state and `goal` its goal/1 facts."""
-        bad = prolog.once("kb_set_state(M, S, E)", M=self.module, S=list(state))["E"]
-        bad += prolog.once("kb_set_goal(M, G, E)", M=self.module, G=list(goal))["E"]
+        """Make `state` the module's current state and `goal` its goal/1 facts.  Each is read
+        as one text (the state's is remembered: the same text again is not read again); when
+        that fails, atom by atom, to say which atoms are bad."""
+        atoms, literals = list(state), list(goal)
+        bad = prolog.once("kb_set_state(M, S, N, E)", M=self.module, S=joined(atoms), N=len(atoms))["E"]
+        if bad:
+            bad = prolog.once("kb_set_state(M, S, E)", M=self.module, S=atoms)["E"]
+        bad_goal = prolog.once("kb_set_goal(M, G, N, E)", M=self.module, G=joined(literals), N=len(literals))["E"]
+        if bad_goal:
+            bad_goal = prolog.once("kb_set_goal(M, G, E)", M=self.module, G=literals)["E"]
+        bad += bad_goal
         if bad:
             raise KbError([Finding("", 0, f"bad atom {text}: {why}") for text, why in bad])
 
@@ -172,17 +202,13 @@ class Domain:
 
     def apply(self, state: Iterable[str], actions: Iterable[str]) -> "Transition":
         """γ: apply actions in order with the domain's operators."""
-        r = prolog.once("kb_apply(M, S, As, R)", M=self.module, S=joined(state), As=list(actions))["R"]
-        if r["ok"] == "true":
-            return Transition(True, frozenset(r["state"]))
-        return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"])
+        r = prolog.once("kb_apply(M, S, As, R)", M=self.module, S=joined(state), As=lines(actions))["R"]
+        return _transition(r)
 
     def apply_event(self, state: Iterable[str], event: str) -> "Transition":
         """γ for an exogenous event (event/4 of the domain)."""
         r = prolog.once("kb_apply_event(M, S, E, R)", M=self.module, S=joined(state), E=event)["R"]
-        if r["ok"] == "true":
-            return Transition(True, frozenset(r["state"]))
-        return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"])
+        return _transition(r)
 
     def ask(self, state: Iterable[str], query: str, most: int = 1000) -> list[dict]:
         """The solutions of a Prolog query over `state`, as dicts of its variables' values."""
@@ -211,10 +237,8 @@ class Domain:
     def validate(self, state: Iterable[str], actions: Iterable[str], goal: Iterable[str]):
         """γ over the actions, then the goal's unmet literals, in one call: (Transition, unmet)."""
         r = prolog.once("kb_validate(M, S, As, G, R)", M=self.module, S=joined(state),
-                        As=list(actions), G=list(goal))["R"]
-        if r["ok"] == "true":
-            return Transition(True, frozenset(r["state"])), list(r["unmet"])
-        return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"]), []
+                        As=lines(actions), G=list(goal))["R"]
+        return _transition(r), list(r["unmet"]) if r["ok"] == "true" else []
 
 
 @dataclass(frozen=True)

@@ -3,17 +3,20 @@
             kb_apply/4,                         % +Module, +State, +Actions, -Result
             kb_apply_event/4,                   % +Module, +State, +Event, -Result
             kb_validate/5,                      % +Module, +State, +Actions, +Goal, -Result
+            remember_actions/3,                 % +Module, +Text, +Actions
                                                 % Questions about a state
             kb_unmet/4,                         % +Module, +State, +Goal, -Unmet
             kb_ask/5                            % +Module, +State, +Query, +Max, -Answers
           ]).
-:- use_module(library(apply), [include/3, maplist/3]).
+:- use_module(library(apply), [include/3, maplist/2, maplist/3]).
 :- use_module(library(error), [must_be/2]).
-:- use_module(library(lists), [member/2]).
+:- use_module(library(lists), [member/2, nth1/3]).
 :- use_module(library(solution_sequences), [limit/2]).
 :- use_module(midca_pl(compile), [domain_action/6]).
-:- use_module(midca_pl(state), [kb_set_state/3, kb_state/2, apply_effects/3]).
+:- use_module(midca_pl(state), [kb_set_state/3, kb_state/2, apply_effects/3, fluent/2]).
+:- use_module(midca_pl(store), [with_store/4, store_apply/2]).
 :- use_module(midca_pl(util), [term_text/2, text_term/2, pi_list/2, message_text/2]).
+:- set_prolog_flag(optimise, true).      % arithmetic compiled inline (this file only)
 
 /** <module> γ: what actions and events do to a state, and what holds in it
 
@@ -38,32 +41,128 @@ R = _{ok:true, state:["block(a)", "holding(a)"]}.
 
 %!  kb_apply(+Module, +State, +Actions, -Result) is det.
 %
-%   Apply Actions (texts or terms) one after the other to State with the
-%   domain's operators: the paper's γ.  Result is a dict: ok true and the
-%   final state, or ok false with the step (1-based), action and reason of
-%   the first action that is unknown or not applicable, and the state
-%   before it.
+%   Apply Actions one after the other to State with the domain's operators:
+%   the paper's γ.  Actions is a list of texts or terms, or one text with an
+%   action a line (each followed by a newline), which is read in one go.
+%   Result is a dict: ok true and the final state, or ok false with the
+%   step (1-based), action and reason of the first action that is unknown
+%   or not applicable, and the state before it.  The state is one text, an
+%   atom a line, in no particular order.
+%
+%   The actions change the facts in a store (midca/logic/pl/store.pl), not
+%   the module's: they add and delete without asserting and retracting, and
+%   Module's state is State after, as kb_set_state/3 set it.
 
 kb_apply(M, State, Actions, Result) :-
-    must_be(list, Actions),
+    simulate(M, State, Actions, none, Result).
+
+%   simulate(+M, +State, +Actions, +Goal, -Result): kb_apply/4, and with Goal
+%   a list (not none), kb_validate/5's unmet literals of it at the end.
+
+simulate(M, State, Actions, Goal, Result) :-
     kb_set_state(M, State, Errors),
     (   Errors = [Text-Why|_]
     ->  format(string(Msg), "bad state atom ~w: ~w", [Text, Why]),
-        Result = _{ok:false, step:0, action:"", reason:Msg, state:[]}
-    ;   apply_steps(Actions, 1, M, Result)
+        Result = _{ok:false, step:0, action:"", reason:Msg, state:""}
+    ;   action_terms(M, Actions, Steps),
+        with_store(M, ( apply_steps(Steps, 1, M, Result0),
+                        at_end(Result0, M, Goal, Result) ),
+                   false, [hash(false)])
     ).
 
-apply_steps([], _, M, _{ok:true, state:Final}) :-
-    kb_state(M, Final).
-apply_steps([Text|As], I, M, Result) :-
-    (   readable(Text, A), ground(A), catch(M:'$op'(A, Del, Add), _, fail)
-    ->  apply_effects(M, Del, Add),
-        I1 is I + 1,
-        apply_steps(As, I1, M, Result)
-    ;   step_error(M, Text, Why),
-        kb_state(M, Before),
-        Result = _{ok:false, step:I, action:Text, reason:Why, state:Before}
+%   action_terms(+M, +Actions, -Steps): terms(Terms, Lines) when Actions is
+%   one text that reads as ground terms, one a line (Lines is the text, for
+%   the text of a step that fails), else texts(Texts).  The text of the
+%   plan the HTN planner found last is not read again: its terms are kept
+%   (remember_actions/3).
+
+action_terms(M, Actions, Steps) :-
+    (   ( string(Actions) ; atom(Actions), Actions \== [] )
+    ->  (   actions_text_(M, Text, Terms), atom_string(Text, Actions)
+        ->  Steps = terms(Terms, Actions)
+        ;   split_string(Actions, "\n", "", Parts0),
+            append(Parts, [""], Parts0)           % each line ends with a newline
+        ->  atomic_list_concat(Parts, ',', Joined),
+            length(Parts, N),
+            (   format(string(ListText), "[~w]", [Joined]),
+                catch(term_string(Terms, ListText), _, fail),
+                is_list(Terms), length(Terms, N), ground(Terms)
+            ->  Steps = terms(Terms, Actions)
+            ;   Steps = texts(Parts)
+            )
+        ;   Steps = texts([Actions])
+        )
+    ;   must_be(list, Actions),
+        Steps = texts(Actions)
     ).
+
+%   actions_text_(Module, Text, Actions): Text (an atom) is the text of the plan
+%   Actions that the HTN planner gave last for Module.
+:- dynamic actions_text_/3.
+
+%!  remember_actions(+Module, +Text, +Actions) is det.
+%
+%   Text, one line an action, is the text of the ground terms Actions, as
+%   the HTN planner gives a plan: kb_apply/4 given Text takes Actions as
+%   they are, instead of reading it again.  Only the last plan of a module
+%   is kept.
+
+remember_actions(M, Text, Actions) :-
+    retractall(actions_text_(M, _, _)),
+    atom_string(Atom, Text),                % Python's texts come as atoms: compared in no time
+    assertz(actions_text_(M, Atom, Actions)).
+
+apply_steps(terms(Terms, Lines), I, M, Result) :-
+    apply_terms(Terms, I, M, Lines, Result).
+apply_steps(texts(Texts), I, M, Result) :-
+    apply_texts(Texts, I, M, Result).
+
+apply_terms([], _, M, _, _{ok:true, state:Final}) :-
+    state_text(M, Final).
+apply_terms([A|As], I, M, Lines, Result) :-
+    (   catch(M:'$op'(A, Del, Add), _, fail)
+    ->  store_apply(Del, Add),
+        I1 is I + 1,
+        apply_terms(As, I1, M, Lines, Result)
+    ;   split_string(Lines, "\n", "", Parts),
+        nth1(I, Parts, Text),
+        failed_step(M, I, Text, Result)
+    ).
+
+apply_texts([], _, M, _{ok:true, state:Final}) :-
+    state_text(M, Final).
+apply_texts([Text|As], I, M, Result) :-
+    (   readable(Text, A), ground(A), catch(M:'$op'(A, Del, Add), _, fail)
+    ->  store_apply(Del, Add),
+        I1 is I + 1,
+        apply_texts(As, I1, M, Result)
+    ;   failed_step(M, I, Text, Result)
+    ).
+
+failed_step(M, I, Text0, _{ok:false, step:I, action:Text, reason:Why, state:Before}) :-
+    ( string(Text0) -> Text = Text0 ; term_text(Text0, Text) ),
+    step_error(M, Text, Why),
+    state_text(M, Before).
+
+at_end(Result0, M, Goal, Result) :-
+    (   Goal \== none, Result0.ok == true
+    ->  unmet(M, Goal, Unmet),
+        Result = Result0.put(unmet, Unmet)
+    ;   Result = Result0
+    ).
+
+%   state_text(+M, -Text): the atoms of M's state (the store's, when one is
+%   open), a line each, written in one go: one text an atom costs more
+%   than the simulation.
+
+state_text(M, Text) :-
+    findall(N/A, fluent(M, N/A), PIs0),
+    sort(PIs0, PIs),
+    with_output_to(string(Text), maplist(write_facts(M), PIs)).
+
+write_facts(M, N/A) :-
+    functor(H, N, A),
+    forall(M:H, ( write_term(H, [quoted(true), spacing(standard)]), nl )).
 
 readable(Text, T) :-
     catch(text_term(Text, T), _, fail).
@@ -123,12 +222,8 @@ kb_apply_event(M, State, Text, Result) :-
 %   the literals of Goal that do not hold at the end.
 
 kb_validate(M, State, Actions, Goal, Result) :-
-    kb_apply(M, State, Actions, R0),
-    (   R0.ok == true
-    ->  unmet(M, Goal, Unmet),
-        Result = R0.put(unmet, Unmet)
-    ;   Result = R0
-    ).
+    must_be(list, Goal),
+    simulate(M, State, Actions, Goal, Result).
 
                  /*******************************
                  *    QUESTIONS ABOUT A STATE   *
@@ -144,7 +239,23 @@ kb_unmet(M, State, Goal, Unmet) :-
 
 unmet(M, Goal, Unmet) :-
     must_be(list, Goal),
-    include(fails(M), Goal, Unmet).
+    length(Goal, N),
+    (   N > 100,                                % many: read them in one go
+        atomic_list_concat(Goal, ',', Joined),
+        format(string(ListText), "[~w]", [Joined]),
+        catch(term_string(Gs, ListText), _, fail),
+        is_list(Gs), length(Gs, N), ground(Gs)
+    ->  foldl_unmet(Goal, Gs, M, Unmet)
+    ;   include(fails(M), Goal, Unmet)
+    ).
+
+foldl_unmet([], [], _, []).
+foldl_unmet([Text|Ts], [G|Gs], M, Unmet) :-
+    (   \+ catch(M:G, _, fail)
+    ->  Unmet = [Text|Unmet1]
+    ;   Unmet = Unmet1
+    ),
+    foldl_unmet(Ts, Gs, M, Unmet1).
 
 fails(M, Text) :-
     readable(Text, G),

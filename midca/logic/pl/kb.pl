@@ -10,9 +10,11 @@
             ]).
 :- reexport(midca_pl(state),                    % The state and the goal
             [ kb_set_state/3,                   % +Module, +Atoms, -Errors
+              kb_set_state/4,                   % +Module, +Text, +Count, -Errors
               kb_check_atoms/3,                 % +Module, +Literals, -Errors
               kb_state/2,                       % +Module, -Atoms
               kb_set_goal/3,                    % +Module, +Goal, -Errors
+              kb_set_goal/4,                    % +Module, +Text, +Count, -Errors
               kb_stacks/3,                      % +Module, +State, -Stacks
               kb_picture/4                      % +Module, +State, -Lines, -Rest
             ]).

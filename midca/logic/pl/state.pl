@@ -5,9 +5,11 @@
             known_predicates/2,                 % +Module, -Text
                                                 % The state and the goal
             kb_set_state/3,                     % +Module, +Atoms, -Errors
+            kb_set_state/4,                     % +Module, +Text, +Count, -Errors
             kb_check_atoms/3,                   % +Module, +Literals, -Errors
             kb_state/2,                         % +Module, -Atoms
             kb_set_goal/3,                      % +Module, +Goal, -Errors
+            kb_set_goal/4,                      % +Module, +Text, +Count, -Errors
             kb_stacks/3,                        % +Module, +State, -Stacks
             kb_picture/4,                       % +Module, +State, -Lines, -Rest
                                                 % Changing the state
@@ -94,16 +96,50 @@ kb_set_state(M, Atoms, []) :-
     state_text_(M, Text), Text == Atoms,     % already the state: nothing to redo
     !.
 kb_set_state(M, Atoms, Errors) :-
+    (   text(Atoms)                   % the whole state as one text "[a,b]": one parse
+    ->  (   catch(term_string(List, Atoms), _, fail), is_list(List)
+        ->  set_state(M, Atoms, List, Errors)
+        ;   set_state(M, none, [], _),
+            Errors = [Atoms-"the state cannot be read"]
+        )
+    ;   must_be(list, Atoms),
+        set_state(M, none, Atoms, Errors)
+    ).
+
+%   set_state(+M, +Text, +Atoms, -Errors): Atoms (texts or terms) become M's
+%   state, remembered as Text unless it is none or an atom is bad.
+
+set_state(M, Text, Atoms, Errors) :-
     forget_state_text(M),
     forall(fluent(M, N/A), ( functor(H, N, A), retractall(M:H) )),
-    (   text(Atoms)                   % the whole state as one text "[a,b]": one parse
-    ->  joined_terms(Atoms, M, Terms, Errors)
-    ;   must_be(list, Atoms),
-        checked_list(Atoms, M, atom, Terms, Errors)
-    ),
+    checked_list(Atoms, M, atom, Terms, Errors),
     sort(Terms, Sorted),
     forall(member(T, Sorted), assertz(M:T)),
-    (   text(Atoms), Errors == [] -> assertz(state_text_(M, Atoms)) ; true ).
+    (   Text \== none, Errors == [] -> assertz(state_text_(M, Text)) ; true ).
+
+%!  kb_set_state(+Module, +Text, +Count, -Errors) is det.
+%
+%   As kb_set_state/3 for Text, a Prolog list of Count atoms (their texts
+%   joined by commas), read in one go and remembered.  A text that does not
+%   read as a list of Count ground atoms of declared predicates is an error
+%   of the whole text, for the caller to set the atoms one by one and learn
+%   which are bad (an atom `p(X), q` would read as two).
+
+kb_set_state(M, Text, Count, Errors) :-
+    must_be(nonneg, Count),
+    (   state_text_(M, Text0), Text0 == Text
+    ->  Errors = []
+    ;   joined_list(Text, Count, Atoms),
+        set_state(M, Text, Atoms, [])
+    ->  Errors = []
+    ;   Errors = [Text-"the state does not read as one list of its atoms"]
+    ).
+
+joined_list(Text, Count, List) :-
+    catch(term_string(List, Text), _, fail),
+    is_list(List),
+    length(List, Count),
+    ground(List).
 
 %   state_text_(Module, Text): Module's state is what Text says, as it was
 %   last set; every change of the state forgets it (forget_state_text/1),
@@ -120,12 +156,6 @@ forget_state_text(M) :-
 
 text(T) :- atom(T), T \== [], !.
 text(T) :- string(T).
-
-joined_terms(Text, M, Terms, Errors) :-
-    (   catch(term_string(List, Text), _, fail), is_list(List)
-    ->  checked_list(List, M, atom, Terms, Errors)
-    ;   Terms = [], Errors = [Text-"the state cannot be read"]
-    ).
 
 %   checked_list(+Texts, +M, +Kind, -Terms, -Errors): the terms of the Texts
 %   that are good literals of Kind, and Text-Reason for the others.
@@ -195,6 +225,20 @@ kb_set_goal(M, Goal, Errors) :-
     retractall(M:goal(_)),
     checked_list(Goal, M, literal, Literals, Errors),
     forall(member(L, Literals), assertz(M:goal(L))).
+
+%!  kb_set_goal(+Module, +Text, +Count, -Errors) is det.
+%
+%   As kb_set_goal/3 for Text, a Prolog list of Count literals read in one
+%   go; a text that does not read so is an error of the whole text, as for
+%   kb_set_state/4.
+
+kb_set_goal(M, Text, Count, Errors) :-
+    must_be(nonneg, Count),
+    (   joined_list(Text, Count, Goal),
+        kb_set_goal(M, Goal, [])
+    ->  Errors = []
+    ;   Errors = [Text-"the goal does not read as one list of its literals"]
+    ).
 
 %!  kb_stacks(+Module, +State, -Stacks) is semidet.
 %

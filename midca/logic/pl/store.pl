@@ -1,5 +1,6 @@
 :- module(midca_store,
           [ with_store/3,                       % +Module, :Goal, +Keep
+            with_store/4,                       % +Module, :Goal, +Keep, +Options
             store_change/4,                     % +Deletes, +Adds, -Removed, -Added
             store_apply/2,                      % +Deletes, +Adds
             store_hash/1                        % -Hash
@@ -7,8 +8,10 @@
 :- use_module(library(apply), [foldl/4, foldl/5, include/3, maplist/3]).
 :- use_module(library(error), [must_be/2, permission_error/3, instantiation_error/1]).
 :- use_module(library(lists), [append/2, append/3, member/2, reverse/2]).
+:- use_module(library(option), [option/3]).
 :- use_module(midca_pl(compile), [domain_action/6]).
 :- use_module(midca_pl(state), [forget_state_text/1]).
+:- set_prolog_flag(optimise, true).      % arithmetic compiled inline (this file only)
 
 /** <module> A domain's changing facts in terms that backtracking restores
 
@@ -54,7 +57,7 @@ R = [handempty], A = [holding(a)], X = a.
 %   box('$store'(Hash, Module, Id, Slots, Seq, P1, ..., Pn)): Hash the hash of
 %   the state; Slots the number of slots given so far (not restored by
 %   backtracking, as '$key'/3 is not); Seq the number the next fact added
-%   gets; Pi one term per predicate stored (the box: see new_store/4):
+%   gets; Pi one term per predicate stored (the box: see new_store/5):
 %
 %     - f0(Name, Entry) for an atom: Entry is its entry, or none;
 %     - f(Name, Arity, Id, Slots, Log, Use) for a compound: Slots has as
@@ -73,7 +76,7 @@ R = [handempty], A = [holding(a)], X = a.
     '$key'/3,                           % Key, StoreId, Slot
     '$stored'/4.                        % Name, Arity, StoreId, Argument of '$store'
 
-:- meta_predicate with_store(+, 0, +).
+:- meta_predicate with_store(+, 0, +), with_store(+, 0, +, +).
 
 %!  with_store(+Module, :Goal, +Keep) is semidet.
 %
@@ -91,7 +94,16 @@ R = [handempty], A = [holding(a)], X = a.
 %   @error permission_error(open, store, Module) if a store is open already.
 
 with_store(M, Goal, Keep) :-
+    with_store(M, Goal, Keep, []).
+
+%!  with_store(+Module, :Goal, +Keep, +Options) is semidet.
+%
+%   As with_store/3.  Options: hash(false) keeps no hash of the state
+%   (store_hash/1 gives none), for a caller that never asks for it.
+
+with_store(M, Goal, Keep, Options) :-
     must_be(boolean, Keep),
+    option(hash(Hashed), Options, true),
     (   b_getval('$midca_store', box(S0)), functor(S0, '$store', _)
     ->  permission_error(open, store, M)
     ;   true
@@ -99,7 +111,7 @@ with_store(M, Goal, Keep) :-
     flag('$midca_store_id', Id, Id + 1),
     changing_predicates(M, PIs),
     setup_call_cleanup(foldl(route(M, Id), PIs, 6-[], _-Routes),
-                       once(( new_store(M, Id, PIs, S), Goal, close_store(Keep, S) )),
+                       once(( new_store(M, Id, PIs, Hashed, S), Goal, close_store(Keep, S) )),
                        unroute(Id, Routes)).
 
                  /*******************************
@@ -144,16 +156,17 @@ unroute(Id, Refs) :-
     forall(member(Ref, Refs), catch(erase(Ref), _, true)),
     retractall('$key'(_, Id, _)),
     retractall('$stored'(_, _, Id, _)),
-    nb_delete('$midca_store').
+    no_store(Box),
+    nb_setval('$midca_store', Box).
 
-%   new_store(+M, +Id, +PIs, -S): the store of PIs, the current store of
+%   new_store(+M, +Id, +PIs, +Hashed, -S): the store of PIs, the current store of
 %   this thread.  It is made here, inside once/1 of with_store/3, after
 %   every choice point that comes before the goal, and after the global
 %   variable is set: b_setval/2 freezes the stack below it, so that setarg/3
 %   on a term made before it is always trailed.  The variable holds a box,
 %   box(S), given S once S is made.
 
-new_store(M, Id, PIs, S) :-
+new_store(M, Id, PIs, Hashed, S) :-
     no_store(Box),
     b_setval('$midca_store', Box),
     maplist(stored_facts(M), PIs, Factss),
@@ -166,7 +179,7 @@ new_store(M, Id, PIs, S) :-
     setarg(4, S, NSlots),
     Cap is NSlots + NSlots // 4 + 64,
     foldl(load_predicate(S, Id, Cap), PIs, Factss, 6-(0-0), _-(Seq-Hash)),
-    setarg(1, S, Hash),
+    ( Hashed == true -> setarg(1, S, Hash) ; setarg(1, S, none) ),
     setarg(5, S, Seq),
     setarg(1, Box, S).
 
@@ -174,7 +187,7 @@ new_store(M, Id, PIs, S) :-
 %   falls through to the module's facts (no module is called none).  A
 %   thread that never had a store gets it on its first routed call, from
 %   the hook below: routed calls use b_getval/2, as nb_current/2 would
-%   freeze the stack at each call (see new_store/4).
+%   freeze the stack at each call (see new_store/5).
 
 no_store(box(none(none, none))).
 
@@ -420,22 +433,36 @@ store_apply(Del, Add) :-
 %!  store_hash(-Hash) is det.
 %
 %   Hash identifies the state of the store open in this thread: the
-%   exclusive or of its facts' 48-bit hashes.
+%   exclusive or of its facts' 48-bit hashes (none if it keeps none).
 
 store_hash(H) :-
     b_getval('$midca_store', box(S)),
     arg(1, S, H).
 
 %   Each change is found first (in a condition, changing nothing), then made
-%   (committed): see the module's comment.
+%   (committed): see the module's comment.  The commonest case, a fact alone
+%   with its first argument (an object), goes the shortest way.  Hash is
+%   none in a store that keeps no hash (with_store/4).
 
 deletes([], _, [], H, H).
 deletes([D|Ds], S, Rs, H0, H) :-
-    stored(S, D, P),
-    (   found(P, D, Where)
+    stored(S, D, P, Id),
+    (   compound(D),
+        arg(1, D, K), atomic(K),
+        '$key'(K, Id, Slot),
+        arg(4, P, Slots),
+        arg(Slot, Slots, [E]),
+        arg(1, E, F), F == D
+    ->  setarg(Slot, Slots, []),
+        arg(5, P, Log),
+        (   Log == none -> true ; unlog(P, E) ),
+        arg(4, E, X),
+        Rs = [D|Rs1],
+        rehash(H0, X, H1)
+    ;   found(P, D, Where)
     ->  unfact(P, P, Where, X),
         Rs = [D|Rs1],
-        H1 is H0 xor X
+        rehash(H0, X, H1)
     ;   Rs = Rs1,
         H1 = H0
     ),
@@ -444,21 +471,39 @@ deletes([D|Ds], S, Rs, H0, H) :-
 adds([], _, [], Seq, Seq, H, H).
 adds([A|As], S, Rs, Seq0, Seq, H0, H) :-
     (   ground(A) -> true ; instantiation_error(A) ),
-    stored(S, A, P),
-    (   place(P, S, A, Where)
-    ->  put(P, P, Where, A, Seq0, X),
+    stored(S, A, P, Id),
+    (   compound(A),
+        arg(1, A, K), atomic(K),
+        '$key'(K, Id, Slot),
+        arg(4, P, Slots),
+        arg(Slot, Slots, [])
+    ->  new_entry(H0, A, Slot, Seq0, E, X),
+        setarg(Slot, Slots, [E]),
+        arg(5, P, Log),
+        (   Log == none -> true ; log(P, Log, E) ),
         Rs = [A|Rs1],
         Seq1 is Seq0 + 1,
-        H1 is H0 xor X
+        rehash(H0, X, H1)
+    ;   place(P, S, A, Where)
+    ->  put(P, P, Where, A, H0, Seq0, X),
+        Rs = [A|Rs1],
+        Seq1 is Seq0 + 1,
+        rehash(H0, X, H1)
     ;   Rs = Rs1,                           % there already
         Seq1 = Seq0,
         H1 = H0
     ),
     adds(As, S, Rs1, Seq1, Seq, H1, H).
 
-%   stored(+S, +Fact, -P): the term of S that stores Fact's predicate.
+rehash(H0, X, H) :-
+    (   H0 == none -> H = none ; H is H0 xor X ).
 
-stored(S, F, P) :-
+new_entry(H0, F, Slot, Seq, e(F, 1, Seq, X, none), X) :-
+    (   H0 == none -> X = 0 ; fact_hash(F, Slot, X) ).
+
+%   stored(+S, +Fact, -P, -Id): the term of S that stores Fact's predicate.
+
+stored(S, F, P, Id) :-
     functor(F, N, A),
     arg(3, S, Id),
     (   '$stored'(N, A, Id, I)
@@ -485,16 +530,28 @@ found(f(_, _, Id, Slots, _, _), F, in(Slot, L, E)) :-
 unfact(f0(_, _), P, E, X) :-
     arg(4, E, X),
     setarg(2, P, none).
-unfact(f(_, _, _, Slots, Log, Use), P, in(Slot, L, E), X) :-
+unfact(f(_, _, _, Slots, Log, _), P, in(Slot, L, E), X) :-
     arg(4, E, X),
     without(L, E, L1),
     setarg(Slot, Slots, L1),
-    (   Log == none
-    ->  true
-    ;   setarg(2, E, 0),
-        arg(3, Use, Dead), Dead1 is Dead + 1, nb_setarg(3, Use, Dead1),
-        log_changed(P, Use)
-    ).
+    (   Log == none -> true ; unlog(P, E) ).
+
+%   unlog(+P, +E): the log of P holds E, deleted.
+
+unlog(P, E) :-
+    setarg(2, E, 0),
+    arg(6, P, Use),
+    arg(3, Use, Dead), Dead1 is Dead + 1, nb_setarg(3, Use, Dead1),
+    log_changed(P, Use).
+
+%   log(+P, +Log, +E): add E at the end of P's log.
+
+log(P, Log, E) :-
+    Log = log(_, tail(Tail)),
+    Tail = [E|Tail1],
+    setarg(2, Log, tail(Tail1)),            % (a variable given to setarg/3 shares its cell)
+    arg(6, P, Use),
+    log_changed(P, Use).
 
 without([E|Es], X, L) :-
     (   E == X -> L = Es ; L = [E|L1], without(Es, X, L1) ).
@@ -513,25 +570,18 @@ place(f(_, _, Id, Slots, _, _), S, F, in(Slot, L)) :-
     ;   L = []                              % beyond the slots: grown by put/6
     ).
 
-put(f0(_, _), P, f0, F, Seq, X) :-
-    fact_hash(F, 0, X),
-    setarg(2, P, e(F, 1, Seq, X, none)).
-put(f(_, _, _, Slots0, Log, Use), P, in(Slot, L), F, Seq, X) :-
-    fact_hash(F, Slot, X),
-    E = e(F, 1, Seq, X, none),
+put(f0(_, _), P, f0, F, H0, Seq, X) :-
+    new_entry(H0, F, 0, Seq, E, X),
+    setarg(2, P, E).
+put(f(_, _, _, Slots0, Log, _), P, in(Slot, L), F, H0, Seq, X) :-
+    new_entry(H0, F, Slot, Seq, E, X),
     (   arg(Slot, Slots0, _)
     ->  Slots = Slots0
     ;   grow(P, Slot, Slots)
     ),
     append(L, [E], L1),
     setarg(Slot, Slots, L1),
-    (   Log == none
-    ->  true
-    ;   Log = log(_, tail(Tail)),
-        Tail = [E|Tail1],
-        setarg(2, Log, tail(Tail1)),        % (a variable given to setarg/3 shares its cell)
-        log_changed(P, Use)
-    ).
+    (   Log == none -> true ; log(P, Log, E) ).
 
 slot(K, Id, S, Slot) :-
     (   '$key'(K, Id, Slot0)
