@@ -2,7 +2,7 @@
           [ htn_plan/4                          % +Module, +Tasks, +Options, -Result
           ]).
 :- use_module(library(aggregate), [aggregate_all/3]).
-:- use_module(library(assoc), [get_assoc/3, list_to_assoc/2]).
+:- use_module(library(assoc), [get_assoc/3, put_assoc/4, del_assoc/4, list_to_assoc/2]).
 :- use_module(library(apply), [maplist/2, maplist/3, exclude/3]).
 :- use_module(library(yall)).
 :- use_module(library(error), [must_be/2]).
@@ -117,7 +117,7 @@ plan(M, Tasks0, Options, Result) :-
 
 search(Agenda, Search, Follow, Roots, Keep, Result) :-
     arg(9, Search, M),
-    (   with_store(M, ( seek(Agenda, Search, 0, [], Follow, Steps, 0, Cost),
+    (   with_store(M, ( seek(Agenda, Search, 0, open(0, [], none), Follow, Steps, 0, Cost),
                         plan_result(Steps, Search, Roots, Cost, Result) ),
                    Keep)
     ->  true
@@ -273,11 +273,11 @@ numbered([_|Ts], Search, [Id|Ids]) :-
 %   seek(+Agenda, +Search, +Depth, +Open, +Follow, -Steps, +Cost0, -Cost)
 %
 %   Depth counts the actions applied.  Search holds what the whole search
-%   shares (search/11 in plan/4: counters, limits, the module).  Open is
-%   the stack of the ground compound tasks being decomposed, innermost
-%   first, each (Task-Hash)-Opened: Hash is the hash of the state it was
-%   decomposed in and Opened the node count then; its end marker '$end'(_)
-%   is on the agenda after its subtasks, and pops it.  Follow is `free`
+%   shares (search/11 in plan/4: counters, limits, the module).  Open holds
+%   the ground compound tasks being decomposed (see open_push/3), each as
+%   Task-Hash with Opened: Hash is the hash of the state it was decomposed
+%   in and Opened the node count then; its end marker '$end'(_) is on the
+%   agenda after its subtasks, and pops it.  Follow is `free`
 %   (planning) or follow(Actions, Pending): the actions still to match and
 %   how many primitive tasks the agenda holds.  Steps are the actions done,
 %   or, when the decomposition is recorded, a(Id, Action) and m(Id, Task,
@@ -307,8 +307,9 @@ seek([], Search, Depth, _, Follow, [], Cost, Cost) :-
         ;   unmet(M, Goal, Unmet), failed(Search, Depth, goal(Unmet)), fail
         )
     ).
-seek(['$end'(_)|Ts], Search, Depth, [_|Open], Follow, Steps, C0, C) :-
+seek(['$end'(_)|Ts], Search, Depth, Open0, Follow, Steps, C0, C) :-
     !,
+    open_pop(Open0, Open),
     seek(Ts, Search, Depth, Open, Follow, Steps, C0, C).
 seek([t(Id, T, K)|Ts], Search, Depth, Open, Follow, Steps, C0, C) :-
     tick(Search),
@@ -317,7 +318,7 @@ seek([t(Id, T, K)|Ts], Search, Depth, Open, Follow, Steps, C0, C) :-
     ;   Follow == free, over_objects(T)
     ->  store_hash(H),
         Key = T-H,
-        (   memberchk(Key-Opened, Open)
+        (   open_get(Key, Open, Opened)
         ->  depends_on_open(Search, [Key-Opened]),
             failed(Search, Depth, loop(T)),
             fail
@@ -338,6 +339,35 @@ seek([t(Id, T, K)|Ts], Search, Depth, Open, Follow, Steps, C0, C) :-
         ;   decompose(Id, T, Ts, Search, Depth, Open, Key, Follow, Steps, C0, C)
         )
     ;   decompose(Id, T, Ts, Search, Depth, Open, none, Follow, Steps, C0, C)
+    ).
+
+%   open(Depth, Stack, Index): the open tasks, a stack of Key-Opened (the
+%   end markers pop them in that order), innermost first.  A tail-recursive
+%   task keeps every task above it open, so the stack may grow as long as
+%   the plan: beyond 32 tasks an AVL tree indexes it by Key, so that the
+%   loop check costs a logarithm, not the stack's length (Index is none
+%   below 16, where a list is the faster).
+
+open_push(Key-Opened, open(D0, Stack, Index0), open(D, [Key-Opened|Stack], Index)) :-
+    D is D0 + 1,
+    (   Index0 \== none
+    ->  put_assoc(Key, Index0, Opened, Index)
+    ;   D > 32
+    ->  list_to_assoc([Key-Opened|Stack], Index)
+    ;   Index = none
+    ).
+
+open_pop(open(D0, [Key-_|Stack], Index0), open(D, Stack, Index)) :-
+    D is D0 - 1,
+    (   Index0 == none -> Index = none
+    ;   D < 16 -> Index = none
+    ;   del_assoc(Key, Index0, _, Index)
+    ).
+
+open_get(Key, open(_, Stack, Index), Opened) :-
+    (   Index == none
+    ->  memberchk(Key-Opened, Stack)
+    ;   get_assoc(Key, Index, Opened)
     ).
 
 %   act(+Id, +Action, +Agenda, ...): apply a primitive task with its operator.
@@ -375,7 +405,7 @@ decompose(Id, T, Ts, Search, Depth, Open, Key, Follow, Steps, C0, C) :-
         ->  Open1 = Open,
             Rest = Ts
         ;   arg(1, Search, Opened),                  % when: see Dead ends
-            Open1 = [Key-Opened|Open],
+            open_push(Key-Opened, Open, Open1),
             agenda_key(Ts, RK),
             Rest = ['$end'(RK)|Ts]
         ),
@@ -413,14 +443,14 @@ alternatives([Key-N], M, T, N, Subtasks) :-
     M:'$method_key'(Key, T, Subtasks).
 alternatives([Key-N|Ms], M, T, Name, Subtasks) :-
     copy_term(T, T0),                       % the task before the method binds it
-    prolog_current_choice(Before),
     (   prolog_current_choice(Or),
         M:'$method_key'(Key, T, Subtasks),
         prolog_current_choice(After),
-        (   After == Or,                    % the method left no choice point of its own
+        (   After == Or,                    % the method has no other solution to give
             \+ later_applies(Ms, M, T0)
-        ->  prolog_cut_to(Before)           % so the disjunction's is all there is
-        ;   true
+        ->  prolog_choice_attribute(Or, parent, Below),
+            prolog_cut_to(Below)            % so the disjunction's choice point goes
+        ;   true                            % (what came before it may be gone by now)
         ),
         Name = N
     ;   alternatives(Ms, M, T, Name, Subtasks)
@@ -488,7 +518,7 @@ new_refs([R|Rs], Known, New) :-
 
 still_open([], _, []).
 still_open([Key|Keys], Open, [Key-Opened|Refs]) :-
-    memberchk(Key-Opened, Open),
+    open_get(Key, Open, Opened),
     still_open(Keys, Open, Refs).
 
 enter_node(Search, Outer) :-
