@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import time
 from pathlib import Path
 
 from midca.errors import KbError, UsageError
@@ -69,7 +70,9 @@ def run(args: argparse.Namespace) -> int:
     limits = Limits(args.max_seconds, args.max_nodes, args.max_horizon, args.max_stack)
     result = plan(domain, problem.init, target, limits, planner=planner, decomposition=args.format == "ipc")
     found = isinstance(result, Plan)
+    checking = time.perf_counter()
     valid = validate(domain, problem.init, result.actions, problem.goal) if found else None
+    checked = time.perf_counter() - checking
     shown = [ipc.source_text(a, names) for a in result.actions] if found else []
     if args.format == "json":
         out = {"status": "plan" if found else "impasse",
@@ -77,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
                "reason": None if found else result.reason,
                "seconds": round(result.seconds, 6), "planner": planner}
         if found:
-            out.update(cost=result.cost, valid=valid.ok)
+            out.update(cost=result.cost, valid=valid.ok, check_seconds=round(checked, 6))
         print(json.dumps(out))
     elif args.format == "ipc":
         if found:
@@ -102,6 +105,8 @@ def run(args: argparse.Namespace) -> int:
 def _draw(domain, before, after, most: int = 40) -> None:
     """Draw the state before and after as stacks, when the domain can and the world is small."""
     from midca.ui.show import draw_stacks, side_by_side
+    if len(before) > 100 * most:        # no world of `most` pieces has so many atoms: do not
+        return                          # make the stacks of a large one only to throw them away
     first, last = domain.stacks(before), domain.stacks(after)
     if first is None or last is None or sum(map(len, first)) > most:
         return
