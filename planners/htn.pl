@@ -2,11 +2,11 @@
           [ htn_plan/4                          % +Module, +Tasks, +Options, -Result
           ]).
 :- use_module(library(aggregate), [aggregate_all/3]).
-:- use_module(library(assoc), [get_assoc/3, put_assoc/4, del_assoc/4, list_to_assoc/2]).
+:- use_module(library(assoc), [get_assoc/3, list_to_assoc/2]).
 :- use_module(library(apply), [maplist/2, maplist/3, exclude/3]).
 :- use_module(library(yall)).
 :- use_module(library(error), [must_be/2]).
-:- use_module(library(lists), [append/3, member/2]).
+:- use_module(library(lists), [append/3, member/2, selectchk/3]).
 :- use_module(library(pairs), [pairs_keys/2]).
 :- use_module(library(option), [option/3]).
 :- use_module(midca_pl(state), [fluent/2]).
@@ -344,31 +344,79 @@ seek([t(Id, T, K)|Ts], Search, Depth, Open, Follow, Steps, C0, C) :-
 %   open(Depth, Stack, Index): the open tasks, a stack of Key-Opened (the
 %   end markers pop them in that order), innermost first.  A tail-recursive
 %   task keeps every task above it open, so the stack may grow as long as
-%   the plan: beyond 32 tasks an AVL tree indexes it by Key, so that the
-%   loop check costs a logarithm, not the stack's length (Index is none
-%   below 16, where a list is the faster).
+%   the plan: beyond 32 tasks a hash table indexes it by Key, so that the
+%   loop check does not cost the stack's length (Index is none below 16,
+%   where a list is the faster).  The table is changed with setarg/3, so
+%   that backtracking restores it: index(Count, Buckets), each bucket the
+%   list of the Key-Opened whose key hashes to it.
 
 open_push(Key-Opened, open(D0, Stack, Index0), open(D, [Key-Opened|Stack], Index)) :-
     D is D0 + 1,
     (   Index0 \== none
-    ->  put_assoc(Key, Index0, Opened, Index)
+    ->  Index = Index0,
+        index_add(Index, Key-Opened)
     ;   D > 32
-    ->  list_to_assoc([Key-Opened|Stack], Index)
+    ->  new_index([Key-Opened|Stack], Index)
     ;   Index = none
     ).
 
-open_pop(open(D0, [Key-_|Stack], Index0), open(D, Stack, Index)) :-
+open_pop(open(D0, [Key-Opened|Stack], Index0), open(D, Stack, Index)) :-
     D is D0 - 1,
     (   Index0 == none -> Index = none
     ;   D < 16 -> Index = none
-    ;   del_assoc(Key, Index0, _, Index)
+    ;   Index = Index0,
+        index_del(Index, Key-Opened)
     ).
 
 open_get(Key, open(_, Stack, Index), Opened) :-
     (   Index == none
     ->  memberchk(Key-Opened, Stack)
-    ;   get_assoc(Key, Index, Opened)
+    ;   bucket(Index, Key, I),
+        arg(2, Index, Buckets),
+        arg(I, Buckets, B),
+        memberchk(Key-Opened, B)
     ).
+
+new_index(Pairs, Index) :-
+    length(Pairs, N),
+    Size is max(256, 4 * N),
+    length(Empty, Size),
+    maplist(=([]), Empty),
+    Buckets =.. [b|Empty],
+    Index = index(0, Buckets),
+    maplist(index_add(Index), Pairs).
+
+bucket(index(_, Buckets), T-H, I) :-
+    term_hash(T, X),
+    functor(Buckets, _, Size),
+    I is ((X xor H) mod Size) + 1.
+
+index_add(Index, Key-Opened) :-
+    bucket(Index, Key, I),
+    arg(2, Index, Buckets),
+    arg(I, Buckets, B),
+    setarg(I, Buckets, [Key-Opened|B]),
+    arg(1, Index, N0),
+    N is N0 + 1,
+    setarg(1, Index, N),
+    functor(Buckets, _, Size),
+    (   N > 2 * Size                        % grow: the same pairs, four times the buckets
+    ->  functor(Buckets, _, Size),
+        findall(P, ( between(1, Size, J), arg(J, Buckets, BJ), member(P, BJ) ), Pairs),
+        new_index(Pairs, index(_, Bigger)),
+        setarg(2, Index, Bigger)
+    ;   true
+    ).
+
+index_del(Index, Key-Opened) :-
+    bucket(Index, Key, I),
+    arg(2, Index, Buckets),
+    arg(I, Buckets, B),
+    selectchk(Key-Opened, B, B1),
+    setarg(I, Buckets, B1),
+    arg(1, Index, N0),
+    N is N0 - 1,
+    setarg(1, Index, N).
 
 %   act(+Id, +Action, +Agenda, ...): apply a primitive task with its operator.
 

@@ -210,3 +210,46 @@ def test_random_plans_and_their_simulation_agree(blocksworld):
         broken = validate(blocksworld, init, bad, goal)
         assert not broken.ok and broken.transition.failed_step == i + 1
         assert broken.transition.failed_action == bad[i]
+
+
+# Eight objects in eight places, swapped at random: states that differ only by which object
+# is where.  Each state must have its own hash (the loop check and the dead-end memo take
+# two states with one hash for the same state); 24 bits of hash would give a dozen clashes.
+PLACES = """
+type(obj).
+type(place).
+predicate(pos(obj, place)).
+
+operator(swap(A, B, P, Q), [pos(A, P), pos(B, Q)], [pos(A, P), pos(B, Q)], [pos(A, Q), pos(B, P)]).
+"""
+SWAPS = r"""
+:- use_module(library(yall)).
+'$test_swaps'(0, _, Seen, Seen) :- !.
+'$test_swaps'(N, Perm0, Seen0, Seen) :-
+    random_between(1, 8, I), random_between(1, 7, J0), ( J0 >= I -> J is J0 + 1 ; J = J0 ),
+    nth1(I, Perm0, P), nth1(J, Perm0, Q), atom_concat(o, I, A), atom_concat(o, J, B),
+    midca_store:store_change([pos(A, P), pos(B, Q)], [pos(A, Q), pos(B, P)], [_, _], [_, _]),
+    length(Perm0, L), numlist(1, L, Is),
+    maplist([K, X]>>( K =:= I -> X = Q ; K =:= J -> X = P ; nth1(K, Perm0, X) ), Is, Perm),
+    midca_store:store_hash(H),
+    N1 is N - 1,
+    '$test_swaps'(N1, Perm, [H-Perm|Seen0], Seen).
+"""
+
+
+def test_states_that_swap_objects_have_hashes_of_their_own(tmp_path):
+    d = written(tmp_path, "places", PLACES)
+    objects, places = [f"o{i}" for i in range(1, 9)], [f"p{i}" for i in range(1, 9)]
+    state = [f"obj({o})" for o in objects] + [f"place({p})" for p in places] \
+        + [f"pos({o},{p})" for o, p in zip(objects, places)]
+    d.set_state(state)
+    helper = tmp_path / "swaps.pl"
+    helper.write_text(SWAPS)
+    prolog.once("load_files(F, [module(user), silent(true)])", F=str(helper))
+    r = ask("set_random(seed(7)), "
+            "midca_store:with_store(M, '$test_swaps'(30000, [p1,p2,p3,p4,p5,p6,p7,p8], [], _Seen), false), "
+            "findall(_H, member(_H-_, _Seen), _Hs), sort(_Hs, _H1), length(_H1, Hashes), "
+            "findall(_P, member(_-_P, _Seen), _Ps), sort(_Ps, _P1), length(_P1, States), "
+            "sort(_Seen, _S1), length(_S1, Pairs)", M=d.module)
+    assert r["States"] > 10000
+    assert r["Hashes"] == r["States"] == r["Pairs"]

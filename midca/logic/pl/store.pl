@@ -252,13 +252,17 @@ empty_slots(Cap, Slots) :-
     maplist(=([]), L),
     Slots =.. [slots|L].
 
-%   fact_hash(+Fact, +Slot, -X): 48 bits of hash for a fact whose first
-%   argument has Slot (0 for an atom): term_hash/2's 24 bits above 24 of
-%   the slot, which tell the facts of different objects apart for good.
+%   fact_hash(+Fact, +Slot, -X): 48 bits of hash, from two of term_hash/2's
+%   24.  (Slot is not used: the slot of the first argument cancels out of
+%   the exclusive or of two states that only swap objects, so it adds no
+%   bits where they matter; one term_hash/2 alone, 24 bits, made the loop
+%   check and the dead-end memo of a search of a million states take
+%   different states for the same one.)
 
-fact_hash(F, Slot, X) :-
+fact_hash(F, _, X) :-
     term_hash(F, A),
-    X is A << 24 \/ (Slot /\ 0xffffff).
+    term_hash(h(F), B),
+    X is A << 24 \/ B.
 
                  /*******************************
                  *           ANSWERING          *
