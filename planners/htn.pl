@@ -14,7 +14,7 @@
 :- use_module(midca_pl(gamma), [remember_actions/3]).
 :- use_module(midca_pl(source), [source/5]).
 :- use_module(midca_pl(compile), [method_clause/5, domain_action/6, method_key/3]).
-:- use_module(midca_pl(util), [term_text/2, text_term/2, in_worker/2, message_text/2]).
+:- use_module(midca_pl(util), [term_text/2, text_term/2, in_worker/2, message_text/2, with_lean_stacks/1]).
 :- set_prolog_flag(optimise, true).      % arithmetic compiled inline (this file only)
 
 /** <module> A SHOP2-style HTN planner over a domain module
@@ -117,9 +117,9 @@ plan(M, Tasks0, Options, Result) :-
 
 search(Agenda, Search, Follow, Roots, Keep, Result) :-
     arg(9, Search, M),
-    (   with_store(M, ( seek(Agenda, Search, 0, open(0, [], none), Follow, Steps, 0, Cost),
-                        plan_result(Steps, Search, Roots, Cost, Result) ),
-                   Keep)
+    (   with_lean_stacks(with_store(M, ( seek(Agenda, Search, 0, open(0, [], none), Follow, Steps, 0, Cost),
+                                         plan_result(Steps, Search, Roots, Cost, Result) ),
+                                    Keep))
     ->  true
     ;   arg(4, Search, Failure),
         failure_text(Failure, Reason),

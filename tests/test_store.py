@@ -223,17 +223,19 @@ predicate(pos(obj, place)).
 operator(swap(A, B, P, Q), [pos(A, P), pos(B, Q)], [pos(A, P), pos(B, Q)], [pos(A, Q), pos(B, P)]).
 """
 SWAPS = r"""
-:- use_module(library(yall)).
 '$test_swaps'(0, _, Seen, Seen) :- !.
 '$test_swaps'(N, Perm0, Seen0, Seen) :-
     random_between(1, 8, I), random_between(1, 7, J0), ( J0 >= I -> J is J0 + 1 ; J = J0 ),
     nth1(I, Perm0, P), nth1(J, Perm0, Q), atom_concat(o, I, A), atom_concat(o, J, B),
     midca_store:store_change([pos(A, P), pos(B, Q)], [pos(A, Q), pos(B, P)], [_, _], [_, _]),
     length(Perm0, L), numlist(1, L, Is),
-    maplist([K, X]>>( K =:= I -> X = Q ; K =:= J -> X = P ; nth1(K, Perm0, X) ), Is, Perm),
+    maplist('$test_swapped'(I, J, P, Q, Perm0), Is, Perm),
     midca_store:store_hash(H),
     N1 is N - 1,
     '$test_swaps'(N1, Perm, [H-Perm|Seen0], Seen).
+
+'$test_swapped'(I, J, P, Q, Perm0, K, X) :-
+    (   K =:= I -> X = Q ; K =:= J -> X = P ; nth1(K, Perm0, X) ).
 """
 
 

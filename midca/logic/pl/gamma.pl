@@ -15,7 +15,8 @@
 :- use_module(midca_pl(compile), [domain_action/6]).
 :- use_module(midca_pl(state), [kb_set_state/3, kb_state/2, apply_effects/3, fluent/2]).
 :- use_module(midca_pl(store), [with_store/4, store_apply/2]).
-:- use_module(midca_pl(util), [term_text/2, text_term/2, pi_list/2, message_text/2]).
+:- use_module(midca_pl(util), [term_text/2, text_term/2, pi_list/2, message_text/2,
+                                with_lean_stacks/1, release_stacks/0]).
 :- set_prolog_flag(optimise, true).      % arithmetic compiled inline (this file only)
 
 /** <module> γ: what actions and events do to a state, and what holds in it
@@ -65,9 +66,10 @@ simulate(M, State, Actions, Goal, Result) :-
     ->  format(string(Msg), "bad state atom ~w: ~w", [Text, Why]),
         Result = _{ok:false, step:0, action:"", reason:Msg, state:""}
     ;   action_terms(M, Actions, Steps),
-        with_store(M, ( apply_steps(Steps, 1, M, Result0),
-                        at_end(Result0, M, Goal, Result) ),
-                   false, [hash(false)])
+        with_lean_stacks(with_store(M, ( apply_steps(Steps, 1, M, Result0),
+                                         at_end(Result0, M, Goal, Result) ),
+                                    false, [hash(false)])),
+        release_stacks
     ).
 
 %   action_terms(+M, +Actions, -Steps): terms(Terms, Lines) when Actions is

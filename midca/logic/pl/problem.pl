@@ -8,7 +8,7 @@
 :- use_module(library(lists), [append/3, member/2]).
 :- use_module(library(pprint), [print_term/2]).
 :- use_module(midca_pl(source), [collect_findings/2, note/5, note_read_error/2, included_file/4]).
-:- use_module(midca_pl(util), [term_text/2]).
+:- use_module(midca_pl(util), [term_text/2, release_stacks/0]).
 
 /** <module> Problem files: reading them, and writing the ones a generator draws
 
@@ -43,7 +43,8 @@ kb_read_problem(File, _{init:Init, goal:Goal, tasks:Tasks, history:History,
     problem_part(goal, Terms, Goal),
     problem_part(tasks, Terms, Tasks),
     findall(_{cycle:C, expected:E, observed:O}, member(discrepancy-[C, E, O], Terms), History),
-    ( memberchk(init-_, Terms) -> HasInit = true ; HasInit = false ).
+    ( memberchk(init-_, Terms) -> HasInit = true ; HasInit = false ),
+    release_stacks.
 
 read_problem_file(File, Terms) :-
     (   exists_file(File)

@@ -21,7 +21,7 @@
 :- use_module(library(apply), [maplist/3, exclude/3]).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [member/2]).
-:- use_module(midca_pl(util), [term_text/2, text_term/2, pi_list/2, message_text/2]).
+:- use_module(midca_pl(util), [term_text/2, text_term/2, pi_list/2, message_text/2, release_stacks/0]).
 
 /** <module> A domain's state: the facts of its declared predicates
 
@@ -131,7 +131,8 @@ kb_set_state(M, Text, Count, Errors) :-
     ->  Errors = []
     ;   joined_list(Text, Count, Atoms),
         set_state(M, Text, Atoms, [])
-    ->  Errors = []
+    ->  Errors = [],
+        release_stacks
     ;   Errors = [Text-"the state does not read as one list of its atoms"]
     ).
 

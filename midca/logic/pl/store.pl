@@ -60,12 +60,13 @@ R = [handempty], A = [holding(a)], X = a.
 %   gets; Pi one term per predicate stored (the box: see new_store/5):
 %
 %     - f0(Name, Entry) for an atom: Entry is its entry, or none;
-%     - f(Name, Arity, Id, Slots, Log, Use) for a compound: Slots has as
+%     - f(Name, Arity, Id, Slots, Log, Use, Index) for a compound: Slots has as
 %       argument I the entries of the facts whose first argument has slot
 %       I, oldest first; Log is none or log(List, tail(Tail)), each entry
 %       added since it was made (Tail unbound), the deleted ones marked; Use
 %       is use(Changes, Size, Dead), counts kept across backtracking that
-%       say when to compact or drop the log.
+%       say when to compact or drop the log; Index is none or the index of
+%       the second argument (by_second/3).
 %
 %   An entry is e(Fact, Alive, Seq, Hash, Ref): Alive is 1 until the fact
 %   is deleted while a log holds it (0), Seq orders entries by when they
@@ -139,16 +140,30 @@ route(M, Id, N/A, I-Refs, I1-[Ref|Refs]) :-
     I1 is I + 1,
     assertz('$stored'(N, A, Id, I)),
     functor(H, N, A),
-    routed_call(A, H, P, Call),
+    routed_call(A, H, Id, P, Call),
     asserta(M:(H :- b_getval('$midca_store', B), arg(1, B, St), arg(2, St, M), !, arg(I, St, P), Call), Ref).
 
-%   routed_call(+Arity, +Head, ?P, -Call): how the routing clause asks the
-%   store; atoms and the commonest arities without making the goal a term.
+%   routed_call(+Arity, +Head, +Id, ?P, -Call): how the routing clause asks
+%   the store; for atoms and the commonest arities, without making the goal
+%   a term, and with a bound first argument (the commonest call of all)
+%   looked up right there.
 
-routed_call(0, _, P, midca_store:holds0(P)) :- !.
-routed_call(1, H, P, midca_store:holds1(P, X)) :- !, arg(1, H, X).
-routed_call(2, H, P, midca_store:holds2(P, X, Y)) :- !, arg(1, H, X), arg(2, H, Y).
-routed_call(_, H, P, midca_store:holds(P, H)).
+routed_call(0, _, _, P, midca_store:holds0(P)) :- !.
+routed_call(1, H, Id, P, ( atomic(X)
+                         -> arg(4, P, Slots), midca_store:'$key'(X, Id, Slot),
+                            arg(Slot, Slots, L), L \== []
+                         ;  midca_store:holds1(P, X)
+                         )) :- !,
+    arg(1, H, X).
+routed_call(2, H, Id, P, ( atomic(X)
+                         -> arg(4, P, Slots), midca_store:'$key'(X, Id, Slot),
+                            arg(Slot, Slots, L),
+                            (   L = [E] -> arg(1, E, F), arg(2, F, Y) ; midca_store:second(L, Y) )
+                         ;  midca_store:holds2(P, X, Y)
+                         )) :- !,
+    arg(1, H, X),
+    arg(2, H, Y).
+routed_call(_, H, _, P, midca_store:holds(P, H)).
 
 %   unroute(+Id, +Refs): the module answers from its own facts again.
 
@@ -231,7 +246,7 @@ load_predicate(S, Id, Cap, N/A, Facts, I-(Seq0-H0), I1-(Seq-H)) :-
     ;   empty_slots(Cap, Slots),
         reverse(Entries, Backwards),            % each put before the later ones
         foldl(slot_push(Id), Backwards, Slots, _),
-        setarg(I, S, f(N, A, Id, Slots, none, use(0, 0, 0)))
+        setarg(I, S, f(N, A, Id, Slots, none, use(0, 0, 0), none))
     ).
 
 entry(Id, F-Ref, e(F, 1, Seq0, X, Ref), Seq0-H0, Seq-H) :-
@@ -282,6 +297,9 @@ holds1(P, X) :-
         arg(4, P, Slots),
         arg(Slot, Slots, L),
         L \== []
+    ;   var(X)
+    ->  log_list(P, List),
+        log_first(List, X)
     ;   arg(1, P, N),
         G =.. [N, X],
         holds(P, G)
@@ -294,9 +312,24 @@ holds2(P, X, Y) :-
         arg(4, P, Slots),
         arg(Slot, Slots, L),
         second(L, Y)
+    ;   var(X)
+    ->  (   ground(Y)
+        ->  by_second(P, Y, L),
+            firsts(L, X)
+        ;   log_list(P, List),
+            log_pair(List, X, Y)
+        )
     ;   arg(1, P, N),
         G =.. [N, X, Y],
         holds(P, G)
+    ).
+
+firsts([E|Es], X) :-
+    (   Es == []
+    ->  arg(1, E, F), arg(1, F, X)
+    ;   (   arg(1, E, F), arg(1, F, X)
+        ;   firsts(Es, X)
+        )
     ).
 
 second([E|Es], Y) :-
@@ -316,13 +349,37 @@ seconds([E1|Es], E, Y) :-
     ;   seconds(Es, E1, Y)
     ).
 
+%   log_first(+Log, ?X), log_pair(+Log, ?X, ?Y): a live fact of the log,
+%   p(X) or p(X, Y), without making the goal a term (as log_member/2).
+
+log_first([E|T], X) :-
+    (   nonvar(T)
+    ->  (   arg(2, E, 1), arg(1, E, F), arg(1, F, X)
+        ;   log_first(T, X)
+        )
+    ;   arg(2, E, 1), arg(1, E, F), arg(1, F, X)
+    ).
+
+log_pair([E|T], X, Y) :-
+    (   nonvar(T)
+    ->  (   arg(2, E, 1), arg(1, E, F), arg(1, F, X), arg(2, F, Y)
+        ;   log_pair(T, X, Y)
+        )
+    ;   arg(2, E, 1), arg(1, E, F), arg(1, F, X), arg(2, F, Y)
+    ).
+
 holds(f0(_, E), _) :-
     E \== none.
 holds(P, G) :-
-    P = f(_, _, Id, Slots, _, _),
+    P = f(_, _, Id, Slots, _, _, _),
     arg(1, G, K),
     (   var(K)
-    ->  scan(P, G)
+    ->  (   arg(2, G, Y), ground(Y)
+        ->  by_second(P, Y, L),
+            member(E, L),
+            arg(1, E, G)
+        ;   scan(P, G)
+        )
     ;   ground(K)
     ->  '$key'(K, Id, Slot),
         arg(Slot, Slots, L),
@@ -357,25 +414,34 @@ entry_of([E|Es], F, Entry) :-
 %   and compacts a log with more deleted entries than live ones.
 
 scan(P, G) :-
+    log_list(P, List),
+    log_member(List, G).
+
+%   log_list(+P, -List): the log of P, made if need be, compacted when it
+%   holds more deleted entries than half the live ones; fails if empty.
+
+log_list(P, List) :-
     arg(5, P, Log),
     arg(6, P, Use),
     (   Log = log(List0, _)
-    ->  Use = use(_, Size, Dead),
-        (   Dead > Size + 32
+    ->  Use = use(C, Size, Dead),
+        (   Dead > Size // 2 + 4            % a walk goes over no more than half again
         ->  compact(P, List)
         ;   List = List0
-        )
+        ),
+        (   C == 0 -> true ; nb_setarg(1, Use, 0) )
     ;   make_log(P, List)
     ),
-    nb_setarg(1, Use, 0),
-    log_member(List, G).
+    nonvar(List).
 
-log_member(L, G) :-
-    nonvar(L),
-    L = [E|T],
-    (   arg(2, E, 1),
+log_member([E|T], G) :-
+    (   nonvar(T)
+    ->  (   arg(2, E, 1),
+            arg(1, E, G)
+        ;   log_member(T, G)
+        )
+    ;   arg(2, E, 1),                       % the last entry: no choice point left
         arg(1, E, G)
-    ;   log_member(T, G)
     ).
 
 make_log(P, List) :-
@@ -460,6 +526,8 @@ deletes([D|Ds], S, Rs, H0, H) :-
     ->  setarg(Slot, Slots, []),
         arg(5, P, Log),
         (   Log == none -> true ; unlog(P, E) ),
+        arg(7, P, Ix),
+        (   Ix == none -> true ; unindex(P, Id, Ix, E) ),
         arg(4, E, X),
         Rs = [D|Rs1],
         rehash(H0, X, H1)
@@ -485,6 +553,8 @@ adds([A|As], S, Rs, Seq0, Seq, H0, H) :-
         setarg(Slot, Slots, [E]),
         arg(5, P, Log),
         (   Log == none -> true ; log(P, Log, E) ),
+        arg(7, P, Ix),
+        (   Ix == none -> true ; index(P, Id, Ix, E) ),
         Rs = [A|Rs1],
         Seq1 is Seq0 + 1,
         rehash(H0, X, H1)
@@ -521,7 +591,7 @@ stored(S, F, P, Id) :-
 
 found(f0(_, E), _, E) :-
     E \== none.
-found(f(_, _, Id, Slots, _, _), F, in(Slot, L, E)) :-
+found(f(_, _, Id, Slots, _, _, _), F, in(Slot, L, E)) :-
     arg(1, F, K),
     '$key'(K, Id, Slot),
     arg(Slot, Slots, L),
@@ -534,11 +604,12 @@ found(f(_, _, Id, Slots, _, _), F, in(Slot, L, E)) :-
 unfact(f0(_, _), P, E, X) :-
     arg(4, E, X),
     setarg(2, P, none).
-unfact(f(_, _, _, Slots, Log, _), P, in(Slot, L, E), X) :-
+unfact(f(_, _, Id, Slots, Log, _, Ix), P, in(Slot, L, E), X) :-
     arg(4, E, X),
     without(L, E, L1),
     setarg(Slot, Slots, L1),
-    (   Log == none -> true ; unlog(P, E) ).
+    (   Log == none -> true ; unlog(P, E) ),
+    (   Ix == none -> true ; unindex(P, Id, Ix, E) ).
 
 %   unlog(+P, +E): the log of P holds E, deleted.
 
@@ -566,7 +637,7 @@ without([E|Es], X, L) :-
 
 place(f0(_, E), _, _, f0) :-
     E == none.
-place(f(_, _, Id, Slots, _, _), S, F, in(Slot, L)) :-
+place(f(_, _, Id, Slots, _, _, _), S, F, in(Slot, L)) :-
     arg(1, F, K),
     slot(K, Id, S, Slot),
     (   arg(Slot, Slots, L)
@@ -577,15 +648,16 @@ place(f(_, _, Id, Slots, _, _), S, F, in(Slot, L)) :-
 put(f0(_, _), P, f0, F, H0, Seq, X) :-
     new_entry(H0, F, 0, Seq, E, X),
     setarg(2, P, E).
-put(f(_, _, _, Slots0, Log, _), P, in(Slot, L), F, H0, Seq, X) :-
+put(f(_, _, Id, Slots0, Log, _, Ix), P, in(Slot, L), F, H0, Seq, X) :-
     new_entry(H0, F, Slot, Seq, E, X),
     (   arg(Slot, Slots0, _)
     ->  Slots = Slots0
-    ;   grow(P, Slot, Slots)
+    ;   grow(P, 4, Slot, Slots)
     ),
     append(L, [E], L1),
     setarg(Slot, Slots, L1),
-    (   Log == none -> true ; log(P, Log, E) ).
+    (   Log == none -> true ; log(P, Log, E) ),
+    (   Ix == none -> true ; index(P, Id, Ix, E) ).
 
 slot(K, Id, S, Slot) :-
     (   '$key'(K, Id, Slot0)
@@ -596,8 +668,8 @@ slot(K, Id, S, Slot) :-
         assertz('$key'(K, Id, Slot))
     ).
 
-grow(P, Slot, Slots) :-
-    arg(4, P, Slots0),
+grow(T, Arg, Slot, Slots) :-               % the slots of argument Arg of T, longer
+    arg(Arg, T, Slots0),
     Slots0 =.. [_|Old],
     length(Old, N),
     Extra is max(N, Slot - N) + 64,
@@ -605,7 +677,7 @@ grow(P, Slot, Slots) :-
     maplist(=([]), New),
     append(Old, New, All),
     Slots =.. [slots|All],
-    setarg(4, P, Slots).
+    setarg(Arg, T, Slots).
 
 %   log_changed(+P, +Use): a log changed since it was last walked more
 %   times than it has entries is not worth keeping up: drop it (a walk
@@ -619,6 +691,83 @@ log_changed(P, Use) :-
     (   C > 2 * Size + 64
     ->  nb_setarg(1, Use, 0),
         setarg(5, P, none)
+    ;   true
+    ).
+
+%   The second argument's index of a predicate of arity 2 or more, for calls
+%   with the first argument unbound and the second bound (the at(T, kitchen)
+%   of a domain that generates and tests): ix(Slots, Use), Slots as a
+%   predicate's but by the slot of the second argument, Use use(Changes,
+%   Size) as a log's, to drop it when the changes it takes outnumber its
+%   uses.  Made on the first such call.
+
+by_second(P, Y, L) :-
+    arg(3, P, Id),
+    arg(7, P, Ix0),
+    (   Ix0 == none
+    ->  make_index(P, Id, Ix)
+    ;   Ix = Ix0,
+        arg(2, Ix, Use),
+        (   arg(1, Use, 0) -> true ; nb_setarg(1, Use, 0) )
+    ),
+    '$key'(Y, Id, Slot),
+    arg(1, Ix, Slots),
+    arg(Slot, Slots, L),
+    L \== [].
+
+make_index(P, Id, Ix) :-
+    b_getval('$midca_store', box(S)),
+    arg(4, S, N),
+    Cap is N + N // 4 + 64,
+    empty_slots(Cap, Slots),
+    Ix = ix(Slots, use(0, Size)),
+    setarg(7, P, Ix),
+    live(P, Live),
+    sort(3, @<, Live, Sorted),
+    length(Sorted, Size),
+    foldl(index_entry(S, Id, Ix), Sorted, _, _).
+
+index_entry(S, Id, Ix, E, _, _) :-
+    arg(1, E, F),
+    arg(2, F, Y),
+    (   ground(Y)
+    ->  slot(Y, Id, S, Slot),
+        arg(1, Ix, Slots0),
+        (   arg(Slot, Slots0, L) -> Slots = Slots0 ; grow(Ix, 1, Slot, Slots), L = [] ),
+        append(L, [E], L1),
+        setarg(Slot, Slots, L1)
+    ;   true                                % never found by a ground second argument
+    ).
+
+%   index(+P, +Id, +Ix, +E), unindex(+P, +Id, +Ix, +E): E was added,
+%   deleted; an index changed more times than it has entries since its last
+%   use is dropped.
+
+index(P, Id, Ix, E) :-
+    b_getval('$midca_store', box(S)),
+    index_entry(S, Id, Ix, E, _, _),
+    index_changed(P, Ix).
+
+unindex(P, Id, Ix, E) :-
+    arg(1, E, F),
+    arg(2, F, Y),
+    (   ground(Y), '$key'(Y, Id, Slot)
+    ->  arg(1, Ix, Slots),
+        arg(Slot, Slots, L),
+        without(L, E, L1),
+        setarg(Slot, Slots, L1)
+    ;   true
+    ),
+    index_changed(P, Ix).
+
+index_changed(P, Ix) :-
+    arg(2, Ix, Use),
+    arg(1, Use, C0),
+    C is C0 + 1,
+    nb_setarg(1, Use, C),
+    arg(2, Use, Size),
+    (   C > 2 * Size + 64
+    ->  setarg(7, P, none)
     ;   true
     ).
 
@@ -656,7 +805,7 @@ sync(S, M, I, New0-Erased0, New-Erased) :-
     append(Added, New0, New).
 
 pred_head(f0(N, _), N).
-pred_head(f(N, A, _, _, _, _), H) :-
+pred_head(f(N, A, _, _, _, _, _), H) :-
     functor(H, N, A).
 
 erase_gone(P, F-Ref, N0, N) :-
@@ -672,7 +821,7 @@ kept(f0(_, E), _, Ref) :-
     E \== none,
     arg(5, E, Ref0),
     Ref0 == Ref.
-kept(f(_, _, Id, Slots, _, _), F, Ref) :-
+kept(f(_, _, Id, Slots, _, _, _), F, Ref) :-
     arg(1, F, K),
     '$key'(K, Id, Slot),
     arg(Slot, Slots, L),
@@ -686,6 +835,6 @@ added_since(E) :-
 
 live(f0(_, E), Live) :-
     ( E == none -> Live = [] ; Live = [E] ).
-live(f(_, _, _, Slots, _, _), Live) :-
+live(f(_, _, _, Slots, _, _, _), Live) :-
     Slots =.. [_|Ls],
     append(Ls, Live).

@@ -10,7 +10,9 @@
             list_goal/2,                        % +Goals, -Goal
                                                 % Threads
             in_worker/1,                        % :Goal
-            in_worker/2                         % :Goal, +StackLimit
+            in_worker/2,                        % :Goal, +StackLimit
+            release_stacks/0,
+            with_lean_stacks/1                  % :Goal
           ]).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(apply), [maplist/3, exclude/3]).
@@ -170,6 +172,36 @@ list_goal(Goals, Goal) :-
                  /*******************************
                  *            THREADS           *
                  *******************************/
+
+%!  release_stacks is det.
+%
+%   Give the memory of this thread's stacks back to the system when they
+%   have grown large: a janus query that read a large problem or state
+%   leaves them at the size it needed, for the whole run.
+
+release_stacks :-
+    statistics(stack, Bytes),
+    (   Bytes > 64 * 2**20
+    ->  garbage_collect,
+        trim_stacks
+    ;   true
+    ).
+
+%!  with_lean_stacks(:Goal) is semidet.
+%
+%   Run Goal once with this thread's global and trail stacks grown by a
+%   factor 2 instead of 3 after a garbage collection: a long deterministic
+%   search or simulation needs about twice what it keeps alive, not three
+%   times, for a little more time collecting.
+
+:- meta_predicate with_lean_stacks(0).
+
+with_lean_stacks(Goal) :-
+    prolog_stack_property(global, factor(G)),
+    prolog_stack_property(trail, factor(T)),
+    setup_call_cleanup(( set_prolog_stack(global, factor(2)), set_prolog_stack(trail, factor(2)) ),
+                       once(Goal),
+                       ( set_prolog_stack(global, factor(G)), set_prolog_stack(trail, factor(T)) )).
 
 %!  in_worker(:Goal) is semidet.
 %!  in_worker(:Goal, +StackLimit) is semidet.
