@@ -20,8 +20,10 @@ def plan(domain: Domain, state: Iterable[str], goal_or_tasks, limits: Limits,
     tasks = isinstance(goal_or_tasks, Tasks)
     goal = goal_or_tasks.goal if tasks else tuple(goal_or_tasks)
     domain.set_state(state, goal)
+    # keep_state(false): the module keeps the state just set (and its text, so that checking
+    # the plan from the same state does not read it again)
     options = [f"max_nodes({int(limits.max_nodes)})", f"max_seconds({float(limits.max_seconds)!r})",
-               f"max_stack({int(limits.max_stack_gb * 2**30)})"]
+               f"max_stack({int(limits.max_stack_gb * 2**30)})", "keep_state(false)"]
     if decomposition:
         options.append("decomposition(true)")
     given = ("none", []) if tree is None else (
@@ -35,5 +37,6 @@ def plan(domain: Domain, state: Iterable[str], goal_or_tasks, limits: Limits,
     stats = {"nodes": r["nodes"]}
     if r["status"] == "plan":
         done = {"roots": list(r["roots"]), "steps": [dict(s) for s in r["steps"]]} if decomposition else None
-        return Plan(tuple(r["actions"]), r["cost"], stats=stats, decomposition=done)
+        actions = r["actions"].split("\n")[:-1]     # one line an action (htn.pl's plan_result/5)
+        return Plan(tuple(actions), r["cost"], stats=stats, decomposition=done)
     return Impasse(r["reason"], stats=stats, timed_out=r.get("timed_out") == "true")

@@ -373,7 +373,7 @@ def test_the_memory_limit_is_each_searchs_own(blocksworld, looping):
     # The searches share one worker thread: after one that ran out of its small limit, a
     # plan that needs more than that limit is found with the default one.
     init, goal = random_problem(blocksworld, 3000, 1)
-    small = Limits(max_seconds=600, max_nodes=10**9, max_stack_gb=0.02)
+    small = Limits(max_seconds=600, max_nodes=10**9, max_stack_gb=0.002)
     assert plan(looping, ["handempty"], Tasks(["deeper(0)"]), small).timed_out
     assert plan(blocksworld, init, goal, small).timed_out
     found = plan(blocksworld, init, goal, Limits(max_seconds=600))

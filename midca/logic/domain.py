@@ -71,6 +71,12 @@ _ANSWERS: dict = {}
 ANSWERS_KEPT = 50_000
 
 
+def _frozen(question: tuple) -> tuple:
+    """A question as a key: its sets as frozensets, its other collections as tuples."""
+    return tuple(frozenset(x) if isinstance(x, (set, frozenset)) else
+                 tuple(x) if isinstance(x, (list, tuple)) else x for x in question)
+
+
 def _fingerprint(paths: Iterable[Path], trusted: bool) -> str:
     """What a loaded domain's answers depend on: its files' contents, and trust."""
     h = hashlib.sha1(b"trusted" if trusted else b"sandboxed")
@@ -82,6 +88,28 @@ def _fingerprint(paths: Iterable[Path], trusted: bool) -> str:
 def joined(state: Iterable[str]) -> str:
     """A state as one Prolog list text: read in one go, four times faster than atom by atom."""
     return "[" + ",".join(state) + "]"
+
+
+def lines(actions: Iterable[str]) -> str | list[str]:
+    """Actions as one text, an action a line, which kb_apply/4 reads in one go (and does not
+    read at all when it is the plan the HTN planner just gave); a list if one holds a newline."""
+    actions = list(actions)
+    if any("\n" in a for a in actions):
+        return actions
+    return "".join(a + "\n" for a in actions)
+
+
+def _atoms(state) -> frozenset:
+    """A state from Prolog: one text, an atom a line (kb_apply/4), or a list of texts."""
+    if isinstance(state, str):
+        return frozenset(state.split("\n")[:-1])
+    return frozenset(state)
+
+
+def _transition(r: dict) -> "Transition":
+    if r["ok"] == "true":
+        return Transition(True, _atoms(r["state"]))
+    return Transition(False, _atoms(r["state"]), r["step"], r["action"], r["reason"])
 
 
 def _findings(dicts) -> list[Finding]:
@@ -197,7 +225,7 @@ class Domain:
         (a search stopped by its time limit does not)."""
         if not self.remember:
             return answer()
-        key = (self.fingerprint, tuple(sorted(self.settings.items())), question)
+        key = (self.fingerprint, tuple(sorted(self.settings.items())), _frozen(question))
         try:
             return _ANSWERS[key]
         except KeyError:
@@ -212,9 +240,17 @@ class Domain:
 
     # -- state ---------------------------------------------------------------
     def set_state(self, state: Iterable[str], goal: Iterable[str] = ()) -> None:
-        """Make `state` the module's current state and `goal` its goal/1 facts."""
-        bad = prolog.once("kb_set_state(M, S, E)", M=self.module, S=list(state))["E"]
-        bad += prolog.once("kb_set_goal(M, G, E)", M=self.module, G=list(goal))["E"]
+        """Make `state` the module's current state and `goal` its goal/1 facts.  Each is read
+        as one text (the state's is remembered: the same text again is not read again); when
+        that fails, atom by atom, to say which atoms are bad."""
+        atoms, literals = list(state), list(goal)
+        bad = prolog.once("kb_set_state(M, S, N, E)", M=self.module, S=joined(atoms), N=len(atoms))["E"]
+        if bad:
+            bad = prolog.once("kb_set_state(M, S, E)", M=self.module, S=atoms)["E"]
+        bad_goal = prolog.once("kb_set_goal(M, G, N, E)", M=self.module, G=joined(literals), N=len(literals))["E"]
+        if bad_goal:
+            bad_goal = prolog.once("kb_set_goal(M, G, E)", M=self.module, G=literals)["E"]
+        bad += bad_goal
         if bad:
             raise KbError([Finding("", 0, f"bad atom {text}: {why}") for text, why in bad])
 
@@ -229,21 +265,16 @@ class Domain:
 
     def apply(self, state: Iterable[str], actions: Iterable[str]) -> "Transition":
         """γ: apply actions in order with the domain's operators."""
-        state, actions = frozenset(state), tuple(actions)
         return self.recall(("apply", state, actions), lambda: self._apply(state, actions))
 
-    def _apply(self, state: State, actions: tuple) -> "Transition":
-        r = prolog.once("kb_apply(M, S, As, R)", M=self.module, S=joined(state), As=list(actions))["R"]
-        if r["ok"] == "true":
-            return Transition(True, frozenset(r["state"]))
-        return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"])
+    def _apply(self, state: Iterable[str], actions: Iterable[str]) -> "Transition":
+        r = prolog.once("kb_apply(M, S, As, R)", M=self.module, S=joined(state), As=lines(actions))["R"]
+        return _transition(r)
 
     def apply_event(self, state: Iterable[str], event: str) -> "Transition":
         """γ for an exogenous event (event/4 of the domain)."""
         r = prolog.once("kb_apply_event(M, S, E, R)", M=self.module, S=joined(state), E=event)["R"]
-        if r["ok"] == "true":
-            return Transition(True, frozenset(r["state"]))
-        return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"])
+        return _transition(r)
 
     def ask(self, state: Iterable[str], query: str, most: int = 1000) -> list[dict]:
         """The solutions of a Prolog query over `state`, as dicts of its variables' values."""
@@ -267,23 +298,19 @@ class Domain:
 
     def unmet(self, state: Iterable[str], goal: Iterable[str]) -> list[str]:
         """The literals of `goal` that do not hold in `state`."""
-        state, goal = frozenset(state), tuple(goal)
         return list(self.recall(("unmet", state, goal), lambda: tuple(prolog.once(
             "kb_unmet(M, S, G, U)", M=self.module, S=joined(state), G=list(goal))["U"])))
 
     def validate(self, state: Iterable[str], actions: Iterable[str], goal: Iterable[str]):
         """γ over the actions, then the goal's unmet literals, in one call: (Transition, unmet)."""
-        state, actions, goal = frozenset(state), tuple(actions), tuple(goal)
         t, unmet = self.recall(("validate", state, actions, goal),
                                lambda: self._validate(state, actions, goal))
         return t, list(unmet)
 
-    def _validate(self, state: State, actions: tuple, goal: tuple):
+    def _validate(self, state: Iterable[str], actions: Iterable[str], goal: Iterable[str]):
         r = prolog.once("kb_validate(M, S, As, G, R)", M=self.module, S=joined(state),
-                        As=list(actions), G=list(goal))["R"]
-        if r["ok"] == "true":
-            return Transition(True, frozenset(r["state"])), tuple(r["unmet"])
-        return Transition(False, frozenset(r["state"]), r["step"], r["action"], r["reason"]), ()
+                        As=lines(actions), G=list(goal))["R"]
+        return _transition(r), tuple(r["unmet"]) if r["ok"] == "true" else ()
 
 
 @dataclass(frozen=True)
