@@ -23,8 +23,14 @@ Total-order forward decomposition: the first task of the list is expanded
 in the current state; a primitive task is applied with its operator, a
 compound task is replaced by the subtasks of the first method (in file
 order) whose precondition holds, backtracking over methods and bindings.
-The state lives as facts in the domain's module (see
-midca/logic/pl/state.pl), changed and restored by change/3.
+The state is set as facts in the domain's module (see
+midca/logic/pl/state.pl); during the search the facts that operators
+change live in a store (midca/logic/pl/store.pl) changed with setarg/3,
+which backtracking restores without a choice point an action, so that a
+search that decomposes deterministically keeps no frame behind it.  The
+engine adds none of its own: a method whose precondition held
+deterministically leaves no choice point for later methods that do not
+apply in the same state (method/4).
 
 The planner knows no domain.  Two limits keep it from hanging: a number of
 search nodes and a wall-clock deadline; an unsolvable problem ends in an
