@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
     checking = time.perf_counter()
     valid = validate(domain, problem.init, result.actions, problem.goal) if found else None
     checked = time.perf_counter() - checking
-    shown = [ipc.source_text(a, names) for a in result.actions] if found else []
+    shown = ipc.source_texts(result.actions, names) if found else []
     if args.format == "json":
         out = {"status": "plan" if found else "impasse",
                "plan": shown if found else None,

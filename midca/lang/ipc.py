@@ -67,8 +67,14 @@ def join(name: str, args: list[str]) -> str:
 
 def source_text(action: str, names=SAME) -> str:
     """An action (midca's text) in the source's names: `pick-up(a,b)`, unquoted."""
-    (name, args), = split([action])
-    return names.to_source(name) + (f"({','.join(map(names.to_source, args))})" if args else "")
+    return source_texts([action], names)[0]
+
+
+def source_texts(actions, names=SAME) -> list[str]:
+    """source_text/2 of each action, read in one call to Prolog (one a plan's action cost
+    more than planning them)."""
+    return [names.to_source(name) + (f"({','.join(map(names.to_source, args))})" if args else "")
+            for name, args in split(list(actions))]
 
 
 def write(actions, decomposition: dict | None, names=SAME) -> str:
