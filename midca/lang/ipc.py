@@ -70,11 +70,18 @@ def source_text(action: str, names=SAME) -> str:
     return source_texts([action], names)[0]
 
 
-def source_texts(actions, names=SAME) -> list[str]:
-    """source_text/2 of each action, read in one call to Prolog (one a plan's action cost
-    more than planning them)."""
-    return [names.to_source(name) + (f"({','.join(map(names.to_source, args))})" if args else "")
-            for name, args in split(list(actions))]
+def source_texts(actions, names=SAME, chunk: int = 10_000) -> list[str]:
+    """source_text/2 of each action, read in a call to Prolog a chunk (one call an action cost
+    more than planning them).  In midca's own names, an action without quotes is its own
+    source text: nothing to read."""
+    actions = list(actions)
+    if names is SAME and not any("'" in a or '"' in a for a in actions):
+        return actions
+    out = []
+    for i in range(0, len(actions), chunk):
+        out += [names.to_source(name) + (f"({','.join(map(names.to_source, args))})" if args else "")
+                for name, args in split(actions[i:i + chunk])]
+    return out
 
 
 def write(actions, decomposition: dict | None, names=SAME) -> str:
