@@ -112,10 +112,10 @@ def test_a_plan_found_after_backtracking_over_actions_holds_when_simulated(detou
     result = plan(detour, DETOUR_STATE, Tasks(["go(c)"], goal=["at(c)", "clean"]))
     assert isinstance(result, Plan), result
     assert list(result.actions) == ["step(a,c)", "wipe(c)"]
+    assert detour.state() == frozenset(DETOUR_STATE)      # planning leaves the state it was given
     v = validate(detour, DETOUR_STATE, result.actions, ["at(c)", "clean"])
     assert v.ok, v.reason
     assert v.transition.state == {"place(a)", "place(b)", "place(c)", "at(c)", "clean"}
-    assert detour.state() == frozenset(DETOUR_STATE)      # planning leaves the state it was given
 
 
 # A method whose precondition has two solutions, the second its last one and deterministic

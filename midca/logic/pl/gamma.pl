@@ -66,11 +66,24 @@ simulate(M, State, Actions, Goal, Result) :-
     ->  format(string(Msg), "bad state atom ~w: ~w", [Text, Why]),
         Result = _{ok:false, step:0, action:"", reason:Msg, state:""}
     ;   action_terms(M, Actions, Steps),
-        with_lean_stacks(with_store(M, ( apply_steps(Steps, 1, M, Result0),
-                                         at_end(Result0, M, Goal, Result) ),
-                                    false, [hash(false)])),
-        release_stacks
+        (   few_steps(Steps)                  % opening a store costs more than a few steps
+        ->  apply_steps(Steps, 1, M-facts, Result0),
+            at_end(Result0, M, Goal, Result)
+        ;   with_lean_stacks(with_store(M, ( apply_steps(Steps, 1, M-store, Result0),
+                                             at_end(Result0, M, Goal, Result) ),
+                                        false, [hash(false)])),
+            release_stacks
+        )
     ).
+
+few_steps(terms(Terms, _)) :- length(Terms, N), N =< 64.
+few_steps(texts(Texts)) :- length(Texts, N), N =< 64.
+
+%   effect(+M-Where, +Del, +Add): apply an effect to M's facts, or to the
+%   store open for them.
+
+effect(M-facts, Del, Add) :- apply_effects(M, Del, Add).
+effect(_-store, Del, Add) :- store_apply(Del, Add).
 
 %   action_terms(+M, +Actions, -Steps): terms(Terms, Lines) when Actions is
 %   one text that reads as ground terms, one a line (Lines is the text, for
@@ -114,30 +127,32 @@ remember_actions(M, Text, Actions) :-
     atom_string(Atom, Text),                % Python's texts come as atoms: compared in no time
     assertz(actions_text_(M, Atom, Actions)).
 
-apply_steps(terms(Terms, Lines), I, M, Result) :-
-    apply_terms(Terms, I, M, Lines, Result).
-apply_steps(texts(Texts), I, M, Result) :-
-    apply_texts(Texts, I, M, Result).
+apply_steps(terms(Terms, Lines), I, At, Result) :-
+    apply_terms(Terms, I, At, Lines, Result).
+apply_steps(texts(Texts), I, At, Result) :-
+    apply_texts(Texts, I, At, Result).
 
-apply_terms([], _, M, _, _{ok:true, state:Final}) :-
+apply_terms([], _, M-_, _, _{ok:true, state:Final}) :-
     state_text(M, Final).
-apply_terms([A|As], I, M, Lines, Result) :-
+apply_terms([A|As], I, At, Lines, Result) :-
+    At = M-_,
     (   catch(M:'$op'(A, Del, Add), _, fail)
-    ->  store_apply(Del, Add),
+    ->  effect(At, Del, Add),
         I1 is I + 1,
-        apply_terms(As, I1, M, Lines, Result)
+        apply_terms(As, I1, At, Lines, Result)
     ;   split_string(Lines, "\n", "", Parts),
         nth1(I, Parts, Text),
         failed_step(M, I, Text, Result)
     ).
 
-apply_texts([], _, M, _{ok:true, state:Final}) :-
+apply_texts([], _, M-_, _{ok:true, state:Final}) :-
     state_text(M, Final).
-apply_texts([Text|As], I, M, Result) :-
+apply_texts([Text|As], I, At, Result) :-
+    At = M-_,
     (   readable(Text, A), ground(A), catch(M:'$op'(A, Del, Add), _, fail)
-    ->  store_apply(Del, Add),
+    ->  effect(At, Del, Add),
         I1 is I + 1,
-        apply_texts(As, I1, M, Result)
+        apply_texts(As, I1, At, Result)
     ;   failed_step(M, I, Text, Result)
     ).
 
