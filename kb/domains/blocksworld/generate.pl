@@ -47,7 +47,15 @@ random_state(Blocks, Towers) :-
 lah_weights(N, Ws) :-
     lah_logs(1, N, 0.0, Logs),
     max_list(Logs, Max),
-    maplist([L, W]>>( D is L - Max, ( D < -690 -> W = 0.0 ; W is exp(D) ) ), Logs, Ws).
+    maplist(relative_weight(Max), Logs, Ws).
+
+%   relative_weight(+Max, +Log, -W): exp(Log - Max), 0 below 1e-300.  A
+%   predicate, not a lambda: the lambda shared Max with its clause, which
+%   holds only where yall's goal expansion compiled it; called as a copy, it
+%   lost Max (tests/test_planners.py, run whole, failed on it).
+relative_weight(Max, L, W) :-
+    D is L - Max,
+    (   D < -690 -> W = 0.0 ; W is exp(D) ).
 
 lah_logs(K, N, Log, [Log|Logs]) :-
     (   K =:= N
