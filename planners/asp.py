@@ -1,12 +1,19 @@
 """The ASP planner: the domain's operators, grounded in Prolog, planned by clingo multi-shot.
 
-The horizon grows one step at a time (`step(t)` and `check(t)` of
-planners/asp.lp are grounded for each new t and the goal is asked for with
-the external `query(t)`), so the first plan found is a shortest one.
+The operators are grounded by midca/logic/pl/ground.pl; planners/asp_analysis.py then
+finds what they imply (mutexes and invariants, and whether every action goes through
+one hand, which makes a step of two actions); planners/asp.lp is the encoding.  The
+horizon grows one step at a time (`step(t)` and `check(t)` are grounded for each new
+t and the goal is asked for with the external `query(t)`), so the first plan found
+has the fewest steps.  Plans are cheapest by cost/2 (1 an action if it says nothing):
+where steps may cost differently, each horizon's plans are optimized and the horizon
+grows on while a plan of more steps could still cost less than the best so far.
 """
 from __future__ import annotations
 
+import math
 import time
+from fractions import Fraction
 from importlib.resources import files
 from typing import Iterable
 
@@ -16,12 +23,14 @@ from midca.logic import prolog
 from midca.logic.literals import Literal
 from midca.logic.domain import Domain
 from midca.planners import Impasse, Limits, Plan
+from midca.planners import asp_analysis as analysis
+from midca.planners.asp_analysis import Action, Task
 
 ENCODING = files("midca.planners") / "asp.lp"
 
 
 class _Numbering:
-    """Atoms and actions as integers in ASP; texts on the Python side."""
+    """Atoms as integers in ASP; texts on the Python side."""
 
     def __init__(self) -> None:
         self.ids: dict[str, int] = {}
@@ -29,59 +38,212 @@ class _Numbering:
     def __call__(self, text: str) -> int:
         return self.ids.setdefault(text, len(self.ids))
 
+    def all(self, texts: Iterable[str]) -> frozenset[int]:
+        return frozenset(self(t) for t in texts)
+
 
 def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Limits) -> Plan | Impasse:
-    """A shortest plan for `goal` from `state`, within the limits."""
+    """A cheapest plan for `goal` from `state` (a shortest one where actions cost alike),
+    within the limits."""
     state = frozenset(state)
     domain.set_state(state, goal)          # checks the goal's atoms against the domain
     r = prolog.once("ground_actions(M, _R), (_R = actions(As) -> E = [] ; _R = error(E), As = [])",
                     M=domain.module)
     if r["E"]:
         return Impasse(str(r["E"]))
+    ground = r["As"]
+    bad = [a for a in ground if not 0 <= a["cost"] < math.inf]
+    if bad:
+        return Impasse(f"action {bad[0]['name']} costs {bad[0]['cost']}: the ASP planner takes "
+                       "costs of 0 or more")
+    scale = 1                              # the least that makes every cost whole
+    for a in ground:
+        scale = math.lcm(scale, _exact(a["cost"]).denominator)
     atom = _Numbering()
-    facts: list[str] = []
-    names: dict[int, str] = {}
     # Each ground instance is an action of its own, even where two share a name (an action
     # split by its conditional effects; a precondition binding a variable the head lacks).
-    for i, a in enumerate(r["As"]):
-        names[i] = a["name"]
-        facts.append(f"action({i}).")
-        for key in ("pre", "pre_not", "del", "add"):
-            facts += [f"{key}({i},{atom(f)})." for f in a[key]]
+    actions = [Action(a["name"], atom.all(a["pre"]), atom.all(a["pre_not"]),
+                      atom.all(a["del"]) - atom.all(a["add"]), atom.all(a["add"]),
+                      int(_exact(a["cost"]) * scale)) for a in ground]
     changing = set(atom.ids)               # atoms some action reads or writes
-    facts += [f"init({atom(f)})." for f in state if f in changing]
+    goal_in, goal_out = set(), set()
     for g in goal:
         literal = Literal(g)
         negated, body = not literal.positive, literal.atom
         if body in changing:
-            facts.append(f"{'goal_not' if negated else 'goal'}({atom(body)}).")
+            (goal_out if negated else goal_in).add(atom(body))
         elif (body in state) == negated:   # a fact no action changes decides it
             return Impasse(f"goal {g} can never hold: no action changes {body}")
-    return _solve(facts, names, limits)
+    texts = list(atom.ids)
+    task = Task(texts, actions, frozenset(atom(f) for f in state if f in changing),
+                frozenset(goal_in), frozenset(goal_out))
+    return _Search(task, scale, {a["name"]: a["cost"] for a in ground}, limits).run()
 
 
-def _solve(facts: list[str], names: dict[int, str], limits: Limits) -> Plan | Impasse:
-    deadline = time.monotonic() + limits.max_seconds
-    ctl = clingo.Control(["--warn=none"])
-    ctl.load(str(ENCODING))
-    ctl.add("base", [], "\n".join(facts))
-    ctl.ground([("base", [])])
-    for t in range(limits.max_horizon + 1):
-        parts = [("check", [clingo.Number(t)])]
-        if t > 0:
-            parts.insert(0, ("step", [clingo.Number(t)]))
-        ctl.ground(parts)
-        ctl.assign_external(clingo.Function("query", [clingo.Number(t)]), True)
-        found: list[clingo.Symbol] = []
-        with ctl.solve(on_model=lambda m: found.extend(m.symbols(shown=True)) or False,
-                       async_=True) as handle:
-            if not handle.wait(max(0.0, deadline - time.monotonic())):
-                handle.cancel()
-                return Impasse(f"search limit reached: wall time ({limits.max_seconds:g} s) "
-                               f"at horizon {t}", stats={"horizon": t}, timed_out=True)
-            if handle.get().satisfiable:
-                steps = sorted((s.arguments[1].number, s.arguments[0].number) for s in found)
-                return Plan(tuple(names[a] for _, a in steps), len(steps), stats={"horizon": t})
-        ctl.release_external(clingo.Function("query", [clingo.Number(t)]))
-    return Impasse(f"no plan of at most {limits.max_horizon} steps (the horizon limit)",
-                   stats={"horizon": limits.max_horizon})
+def _exact(cost: float) -> Fraction:
+    """A cost as the fraction it was written as (0.1, not the float nearest to it)."""
+    return Fraction(cost).limit_denominator(10**6)
+
+
+class _Search:
+    """The facts of a task for asp.lp, and the search over horizons."""
+
+    def __init__(self, task: Task, scale: int, costs: dict[str, float], limits: Limits) -> None:
+        self.scale, self.costs, self.limits = scale, costs, limits
+        self.reach = analysis.reachable_pairs(task)
+        # an action whose preconditions are mutex can never be done: it goes
+        self.task = Task(task.atoms, [a for a in task.actions if analysis.possible(a, self.reach)],
+                         task.init, task.goal, task.goal_not)
+        self.hand = analysis.tunnel(self.task)
+        self.step_costs()
+
+    # --- what a step may cost, and how few actions it may hold --------------------------
+
+    def step_costs(self) -> None:
+        acts, hand = self.task.actions, self.hand
+        if hand is None:
+            costs = {a.cost for a in acts}
+            self.middle = self.first = self.last = min(costs, default=0)
+            self.uniform = len(costs) <= 1
+            self.fewest = (1, 1, 1)                        # actions: first, middle, last step
+            self.unfinished_end = False
+            return
+        neutral = [i for i in range(len(acts)) if i not in hand.opens and i not in hand.closes]
+        by_token: dict[int, tuple[set[int], set[int]]] = {}
+        for i in hand.opens | hand.closes:
+            by_token.setdefault(hand.token_of[i], (set(), set()))[i in hand.closes].add(acts[i].cost)
+        pairs = {o + c for opens, closes in by_token.values() for o in opens for c in closes}
+        middle = pairs | {acts[i].cost for i in neutral}
+        starts_held = hand.hub not in self.task.init
+        # the plan may end with the hand taken: some token the goal allows
+        self.unfinished_end = any(self.allowed_at_end(v) for v in hand.tokens)
+        lone_open = {acts[i].cost for i in hand.opens} if self.unfinished_end else set()
+        lone_close = {acts[i].cost for i in hand.closes} if starts_held else set()
+        self.middle = min(middle, default=0)
+        self.first = min(lone_close, default=0) if starts_held else min(middle | lone_open, default=0)
+        self.last = min(middle | lone_open, default=0)
+        self.uniform = len(middle | lone_open | lone_close) <= 1
+        full = 1 if neutral else 2
+        self.fewest = (1 if starts_held else (1 if self.unfinished_end else full), full,
+                       1 if self.unfinished_end else full)
+
+    def allowed_at_end(self, token: int) -> bool:
+        goal = list(self.task.goal)
+        return token not in self.task.goal_not and bool(self.reach[token, goal].all())
+
+    def lower_bound(self, steps: int) -> int:
+        """The least a plan of `steps` steps can cost (scaled)."""
+        if steps == 0:
+            return 0
+        if steps == 1:
+            return self.first
+        return self.first + (steps - 2) * self.middle + self.last
+
+    def fewest_actions(self, steps: int) -> int:
+        if steps == 0:
+            return 0
+        first, middle, last = self.fewest
+        return first if steps == 1 else first + (steps - 2) * middle + last
+
+    # --- the facts ---------------------------------------------------------------------
+
+    def facts(self) -> str:
+        task, hand, out = self.task, self.hand, []
+        for i, a in enumerate(task.actions):
+            phase = 2 if hand is not None and i in hand.closes else 1
+            out.append(f"action({i}). phase({i},{phase}). cost({i},{a.cost}).")
+            if hand is not None and i in hand.opens:
+                out.append(f"opens({i}).")
+            for key, atoms in (("pre", a.pre), ("pre_not", a.pre_not), ("del", a.dels), ("add", a.adds)):
+                out += [f"{key}({i},{f})." for f in sorted(atoms)]
+        out += [f"init({f})." for f in sorted(task.init)]
+        out += [f"goal({f})." for f in sorted(task.goal)]
+        out += [f"goal_not({f})." for f in sorted(task.goal_not)]
+        used = frozenset(f for a in task.actions for f in a.pre | a.pre_not | a.dels | a.adds)
+        for g, members in enumerate(analysis.groups(self.reach, used)):
+            out.append(f"group({g}).")
+            out += [f"member({g},{f})." for f in members]
+        if hand is not None:
+            pairs = analysis.idle_pairs_in_steps(task, hand, self.reach)
+            out += [f"idle_step({a},{b})." for a, b in pairs]
+            if self.unfinished_end:
+                out.append("unfinished_end.")
+            out.append(f"max_length({self.limits.max_horizon}).")
+        else:
+            pairs = analysis.idle_pairs_in_sequence(task, self.reach)
+            out += [f"idle_next({a},{b})." for a, b in pairs]
+        if not self.uniform:
+            out.append("optimize.")
+        return "\n".join(out)
+
+    # --- the search over horizons --------------------------------------------------------
+
+    def run(self) -> Plan | Impasse:
+        limits = self.limits
+        deadline = time.monotonic() + limits.max_seconds
+        goal_pairs = sorted(self.task.goal)
+        if goal_pairs and not self.reach[goal_pairs][:, goal_pairs].all():
+            a, b = next((p, q) for p in goal_pairs for q in goal_pairs if not self.reach[p, q])
+            names = self.task.atoms
+            what = (f"goal {names[a]} can never hold" if a == b
+                    else f"goals {names[a]} and {names[b]} can never hold together")
+            return Impasse(what)
+        ctl = clingo.Control(["--warn=none"])
+        ctl.load(str(ENCODING))
+        ctl.add("base", [], self.facts())
+        ctl.ground([("base", [])])
+        best: tuple[int, list[clingo.Symbol]] | None = None
+        steps = 0
+        while True:
+            if best is not None and self.lower_bound(steps) >= best[0]:
+                return self.found(best, optimal=True)
+            if self.fewest_actions(steps) > limits.max_horizon:
+                if best is not None:               # cheapest of the plans within the limit
+                    return self.found(best, optimal=False)
+                return Impasse(f"no plan of at most {limits.max_horizon} steps (the horizon limit)",
+                               stats={"horizon": limits.max_horizon})
+            parts = [("check", [clingo.Number(steps)])]
+            if steps > 0:
+                parts.insert(0, ("step", [clingo.Number(steps)]))
+            if best is not None:
+                parts.append(("bound", [clingo.Number(steps), clingo.Number(best[0])]))
+            ctl.ground(parts)
+            query = clingo.Function("query", [clingo.Number(steps)])
+            ctl.assign_external(query, True)
+            models: list[tuple[int, list[clingo.Symbol]]] = []
+
+            def on_model(m: clingo.Model) -> None:
+                shown = list(m.symbols(shown=True))
+                models.append((self.cost_of(shown), shown))
+
+            with ctl.solve(on_model=on_model, async_=True) as handle:
+                if not handle.wait(max(0.0, deadline - time.monotonic())):
+                    handle.cancel()
+                    if models and (best is None or models[-1][0] < best[0]):
+                        best = models[-1]
+                    if best is not None:
+                        return self.found(best, optimal=False)
+                    return Impasse(f"search limit reached: wall time ({limits.max_seconds:g} s) "
+                                   f"at horizon {self.fewest_actions(steps)}",
+                                   stats={"horizon": self.fewest_actions(steps)}, timed_out=True)
+                handle.get()
+            if models and (best is None or models[-1][0] < best[0]):
+                best = models[-1]
+            ctl.release_external(query)
+            steps += 1
+
+    def cost_of(self, shown: list[clingo.Symbol]) -> int:
+        return sum(self.task.actions[s.arguments[0].number].cost for s in shown)
+
+    def found(self, best: tuple[int, list[clingo.Symbol]], optimal: bool) -> Plan:
+        acts = self.task.actions
+        order = sorted(((s.arguments[1].number, self.phase(s.arguments[0].number)), s.arguments[0].number)
+                       for s in best[1])
+        names = tuple(acts[i].name for _, i in order)
+        cost = sum(self.costs[n] for n in names)
+        last = max((t for (t, _), _ in order), default=0)
+        return Plan(names, cost, stats={"horizon": len(names), "steps": last, "optimal": optimal,
+                                        "two_phase": self.hand is not None})
+
+    def phase(self, i: int) -> int:
+        return 2 if self.hand is not None and i in self.hand.closes else 1

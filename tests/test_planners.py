@@ -385,3 +385,108 @@ def test_a_dead_end_that_owed_its_failure_to_the_path_is_searched_again(tmp_path
     result = plan(roads, state, Tasks(["trip"], goal=["visited(b)", "at(c)"]))
     assert isinstance(result, Plan), result.reason
     assert list(result.actions) == ["drive(a,d)", "drive(d,c)", "drive(c,b)", "drive(b,c)"]
+
+
+TOLL = """
+type(place).
+predicate(at(place)).
+predicate(road(place, place)).
+operator(drive(A, B), [at(A), road(A, B)], [at(A)], [at(B)]).
+cost(drive(a, d), 10).
+cost(drive(c, d), 0.5).
+cost(drive(_, _), 2).
+"""
+TOLL_STATE = ["place(a)", "place(b)", "place(c)", "place(d)", "at(a)",
+              "road(a,d)", "road(a,b)", "road(b,c)", "road(c,d)"]
+
+
+def cost_of(domain, actions) -> float:
+    """What cost/2 says the actions cost, 1 for an action it says nothing of."""
+    from midca.logic import prolog
+    return sum(prolog.once("term_string(_A, T), ( current_predicate(M:cost/2), M:cost(_A, C), number(C) "
+                           "-> true ; C = 1 )", M=domain.module, T=a)["C"] for a in actions)
+
+
+def test_asp_plans_the_cheapest_plan_not_the_shortest(tmp_path):
+    # The toll road a -> d is one step but costs 10; the way round costs 2 + 2 + 0.5.
+    toll = written_domain(tmp_path, "toll", TOLL)
+    found = plan(toll, TOLL_STATE, ["at(d)"], planner="asp")
+    checked(toll, TOLL_STATE, ["at(d)"], found)
+    assert list(found.actions) == ["drive(a,b)", "drive(b,c)", "drive(c,d)"]
+    assert found.cost == 4.5 == cost_of(toll, found.actions)
+
+
+def test_asp_reports_what_its_plan_costs(tmp_path):
+    # Every action costs 3: the shortest plan is the cheapest, and costs 3 a step, not 1.
+    dear = written_domain(tmp_path, "dear", TOLL.split("cost(")[0] + "cost(drive(_, _), 3).\n")
+    found = plan(dear, TOLL_STATE, ["at(d)"], planner="asp")
+    checked(dear, TOLL_STATE, ["at(d)"], found)
+    assert list(found.actions) == ["drive(a,d)"] and found.cost == 3
+    htn_cost = plan(dear, TOLL_STATE, Tasks(["drive(a,b)", "drive(b,c)"])).cost
+    assert htn_cost == 6 == cost_of(dear, ["drive(a,b)", "drive(b,c)"])
+
+
+def cheapest_by_search(domain, state, goal) -> float | None:
+    """The least cost of a plan, by uniform-cost search over the domain's ground actions:
+    a check of the ASP planner that shares nothing with its encoding."""
+    import heapq
+    from midca.logic import prolog
+    domain.set_state(state, goal)
+    actions = prolog.once("ground_actions(M, actions(As))", M=domain.module)["As"]
+    wanted = {g for g in goal if not g.startswith("not(")}
+    unwanted = {g[4:-1] for g in goal if g.startswith("not(")}
+    start = frozenset(state)
+    frontier, seen = [(0, 0, start)], {start: 0}
+    while frontier:
+        cost, _, s = heapq.heappop(frontier)
+        if wanted <= s and not unwanted & s:
+            return cost
+        if cost > seen[s]:
+            continue
+        for a in actions:
+            if set(a["pre"]) <= s and not set(a["pre_not"]) & s:
+                t = (s - set(a["del"])) | set(a["add"])
+                if cost + a["cost"] < seen.get(t, float("inf")):
+                    seen[t] = cost + a["cost"]
+                    heapq.heappush(frontier, (cost + a["cost"], len(seen), t))
+    return None
+
+
+def held_at_either_end(init, goal, hold_first: bool, hold_last: bool):
+    """The problem changed so that the hand holds a block initially, or at the end."""
+    init, goal = list(init), list(goal)
+    if hold_first:
+        tops = sorted(a[6:-1] for a in init if a.startswith("clear("))
+        x = tops[0]
+        below = [a for a in init if a.startswith(f"on({x},") or a == f"ontable({x})"]
+        init = [a for a in init if a not in below and a not in (f"clear({x})", "handempty")]
+        init.append(f"holding({x})")
+        if below[0].startswith("on("):
+            init.append(f"clear({below[0][len(x) + 4:-1]})")
+    if hold_last:
+        under = {g.split(",")[1][:-1] for g in goal if g.startswith("on(")}
+        x = sorted(g[g.index("(") + 1:g.index(",") if "," in g else -1] for g in goal
+                   if g.startswith(("on(", "ontable(")))
+        top = next(b for b in x if b not in under)
+        goal = [g for g in goal if not g.startswith((f"on({top},", f"ontable({top})"))] + [f"holding({top})"]
+    return init, goal
+
+
+@settings(max_examples=20, deadline=None)
+@given(blocks=st.integers(1, 4), seed=st.integers(0, 10**6), hold_first=st.booleans(),
+       hold_last=st.booleans(), priced=st.booleans())
+def test_asp_plans_cost_what_uniform_cost_search_finds(tmp_path_factory, blocksworld, blocks, seed,
+                                                        hold_first, hold_last, priced):
+    # One hand: each step is an action that takes the hand and one that gives it back, the
+    # hand possibly holding a block at the start or at the end.  Costs make the cheapest plan
+    # differ from the shortest: putting down and picking up cost less than stacking.
+    init, goal = held_at_either_end(*random_problem(blocksworld, blocks, seed), hold_first, hold_last)
+    domain = blocksworld
+    if priced:
+        text = (domains_root() / "blocksworld" / "domain.pl").read_text()
+        domain = written_domain(tmp_path_factory.mktemp("bw"), "priced", text
+                                + "cost(stack(_, _), 5).\ncost(unstack(_, _), 3).\ncost(putdown(_), 0.5).\n")
+    found = plan(domain, init, goal, planner="asp")
+    checked(domain, init, goal, found)
+    assert found.cost == cheapest_by_search(domain, init, goal) == cost_of(domain, found.actions)
+    assert found.stats["two_phase"] and found.stats["optimal"]

@@ -43,7 +43,8 @@ E = _{name:"catchfire(a)", pre:[], pre_not:["onfire(a)"], del:[], add:["onfire(a
 %!  ground_actions(+Module, -Result) is det.
 %
 %   Result is actions(Actions), each action a dict with keys name, pre,
-%   pre_not, del, add (texts), for every operator instance reachable from
+%   pre_not, del, add (texts) and cost (what cost/2 says of its head, a
+%   number; 1 if it says nothing), for every operator instance reachable from
 %   Module's state through the operators; or error(Message).  The state of
 %   Module afterwards is the relaxed closure of the state before.
 
@@ -81,7 +82,8 @@ grounded(What, M, Result) :-
     changing(M, Kinds, Changing),
     catch(( closure(M, g(Kinds, Changing, Why), Found),
             findall(D, ( member(a(Wanted, H, Pos, Neg, Del, Add), Found),
-                         instance_dict(H, Pos, Neg, Del, Add, D) ), Dicts),
+                         instance_dict(H, Pos, Neg, Del, Add, D0),
+                         priced(What, M, H, D0, D) ), Dicts),
             Result =.. [What, Dicts] ),
           Error,
           ground_error(Error, Subject, Result)).
@@ -247,6 +249,16 @@ depends_on(M, G, Ch, Seen) :-
         depends_on(M, Body, Ch, [N/A|Seen])
     ),
     !.
+
+%   priced(+What, +M, +Head, +Dict0, -Dict): an action's dict with its cost
+%   added (cost/2 of Module for Head, the first number it gives, else 1, as
+%   the HTN planner counts it); an event's as it is.
+
+priced(events, _, _, D, D).
+priced(actions, M, H, D0, D) :-
+    (   current_predicate(M:cost/2), M:cost(H, C0), number(C0) -> C = C0 ; C = 1 ),
+    !,
+    D = D0.put(cost, C).
 
 instance_dict(H, Pos, Neg, Del, Add, _{name:HT, pre:PT, pre_not:NT, del:DT, add:AT}) :-
     term_text(H, HT),
