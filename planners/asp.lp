@@ -23,10 +23,7 @@
 %   unfinished_end     the plan may end with the hand taken;
 %   init(F)            F holds initially;  goal(F), goal_not(F): the goal;
 %   group(G), member(G,F)  at most one atom of G holds in any state;
-%   idle_step(A,B)     A and then B, in one step, change nothing;
-%   idle_next(A,B)     A and then B, in two steps, change nothing;
-%   optimize           steps may cost differently: minimize the plan's cost;
-%   max_length(N)      a plan has at most N actions (with two-phase steps).
+%   optimize           steps may cost differently: minimize the plan's cost.
 
 #program base.
 holds(F,0) :- init(F).
@@ -70,10 +67,8 @@ holds(F,t) :- occurs(A,t), phase(A,2), add(A,F).
 holds(F,t) :- occurs(A,t), phase(A,1), add(A,F), not lost(F,t,2).
 holds(F,t) :- holds(F,t-1), not lost(F,t,1), not lost(F,t,2).
 
-% --- redundant: what holds in every reachable state, and steps never needed -----
+% --- redundant: what holds in every reachable state ----------------------------
 :- group(G), #count{ F : member(G,F), holds(F,t) } > 1.
-:- idle_step(A,B), occurs(A,t), occurs(B,t).
-:- idle_next(A,B), occurs(A,t-1), occurs(B,t).
 
 % --- optimize: the plan's cost ---------------------------------------------------
 #minimize{ C,A,t : occurs(A,t), cost(A,C), optimize }.
@@ -83,7 +78,11 @@ holds(F,t) :- holds(F,t-1), not lost(F,t,1), not lost(F,t,2).
 #external query(t).
 :- query(t), goal(F), not holds(F,t).
 :- query(t), goal_not(F), holds(F,t).
-:- query(t), max_length(N), #count{ A,S : occurs(A,S) } > N.
+
+% --- length(t,n): a plan of t steps has at most n actions (grounded only where
+% t two-phase steps could hold more) ----------------------------------------------
+#program length(t,n).
+:- query(t), #count{ A,S : occurs(A,S) } > n.
 
 % --- bound(t,b): a plan of t steps must cost less than b, the best so far --------
 #program bound(t,b).

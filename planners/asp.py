@@ -45,6 +45,7 @@ class _Numbering:
 def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Limits) -> Plan | Impasse:
     """A cheapest plan for `goal` from `state` (a shortest one where actions cost alike),
     within the limits."""
+    deadline = time.monotonic() + limits.max_seconds
     state = frozenset(state)
     domain.set_state(state, goal)          # checks the goal's atoms against the domain
     r = prolog.once("ground_actions(M, _R), (_R = actions(As) -> E = [] ; _R = error(E), As = [])",
@@ -77,7 +78,7 @@ def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Li
     texts = list(atom.ids)
     task = Task(texts, actions, frozenset(atom(f) for f in state if f in changing),
                 frozenset(goal_in), frozenset(goal_out))
-    return _Search(task, scale, {a["name"]: a["cost"] for a in ground}, limits).run()
+    return _Search(task, {a["name"]: a["cost"] for a in ground}, limits).run(deadline)
 
 
 def _exact(cost: float) -> Fraction:
@@ -88,8 +89,8 @@ def _exact(cost: float) -> Fraction:
 class _Search:
     """The facts of a task for asp.lp, and the search over horizons."""
 
-    def __init__(self, task: Task, scale: int, costs: dict[str, float], limits: Limits) -> None:
-        self.scale, self.costs, self.limits = scale, costs, limits
+    def __init__(self, task: Task, costs: dict[str, float], limits: Limits) -> None:
+        self.costs, self.limits = costs, limits
         self.reach = analysis.reachable_pairs(task)
         # an action whose preconditions are mutex can never be done: it goes
         self.task = Task(task.atoms, [a for a in task.actions if analysis.possible(a, self.reach)],
@@ -128,8 +129,8 @@ class _Search:
                        1 if self.unfinished_end else full)
 
     def allowed_at_end(self, token: int) -> bool:
-        goal = list(self.task.goal)
-        return token not in self.task.goal_not and bool(self.reach[token, goal].all())
+        goal = analysis.mask_of(self.task.goal)
+        return token not in self.task.goal_not and self.reach[token] & goal == goal
 
     def lower_bound(self, steps: int) -> int:
         """The least a plan of `steps` steps can cost (scaled)."""
@@ -163,32 +164,25 @@ class _Search:
         for g, members in enumerate(analysis.groups(self.reach, used)):
             out.append(f"group({g}).")
             out += [f"member({g},{f})." for f in members]
-        if hand is not None:
-            pairs = analysis.idle_pairs_in_steps(task, hand, self.reach)
-            out += [f"idle_step({a},{b})." for a, b in pairs]
-            if self.unfinished_end:
-                out.append("unfinished_end.")
-            out.append(f"max_length({self.limits.max_horizon}).")
-        else:
-            pairs = analysis.idle_pairs_in_sequence(task, self.reach)
-            out += [f"idle_next({a},{b})." for a, b in pairs]
+        if hand is not None and self.unfinished_end:
+            out.append("unfinished_end.")
         if not self.uniform:
             out.append("optimize.")
         return "\n".join(out)
 
     # --- the search over horizons --------------------------------------------------------
 
-    def run(self) -> Plan | Impasse:
+    def run(self, deadline: float) -> Plan | Impasse:
         limits = self.limits
-        deadline = time.monotonic() + limits.max_seconds
-        goal_pairs = sorted(self.task.goal)
-        if goal_pairs and not self.reach[goal_pairs][:, goal_pairs].all():
-            a, b = next((p, q) for p in goal_pairs for q in goal_pairs if not self.reach[p, q])
+        goal = sorted(self.task.goal)
+        apart = [(p, q) for p in goal for q in goal if not self.reach[p] >> q & 1]
+        if apart:
+            a, b = apart[0]
             names = self.task.atoms
             what = (f"goal {names[a]} can never hold" if a == b
                     else f"goals {names[a]} and {names[b]} can never hold together")
             return Impasse(what)
-        ctl = clingo.Control(["--warn=none"])
+        ctl = clingo.Control(["--warn=none", "--configuration=trendy"])
         ctl.load(str(ENCODING))
         ctl.add("base", [], self.facts())
         ctl.ground([("base", [])])
@@ -207,6 +201,8 @@ class _Search:
                 parts.insert(0, ("step", [clingo.Number(steps)]))
             if best is not None:
                 parts.append(("bound", [clingo.Number(steps), clingo.Number(best[0])]))
+            if self.hand is not None and 2 * steps > limits.max_horizon:
+                parts.append(("length", [clingo.Number(steps), clingo.Number(limits.max_horizon)]))
             ctl.ground(parts)
             query = clingo.Function("query", [clingo.Number(steps)])
             ctl.assign_external(query, True)

@@ -14,7 +14,6 @@ that the solver would otherwise have to rediscover at every step and horizon:
   followed at once by an action that takes that token and gives the hub back (one
   hand that picks things up and puts them down).  Each such pair is then one step
   of two phases, which halves the horizon and takes away the states in between.
-* `idle`: pairs of actions that, done one right after the other, change nothing.
 
 Everything here is found from the ground actions alone; nothing knows a domain.
 Atoms and actions are numbered; an action's `dels` are the atoms it deletes and does
@@ -23,8 +22,6 @@ not add (an add wins, as in the encoding).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-
-import numpy as np
 
 
 @dataclass(frozen=True)
@@ -60,84 +57,96 @@ class Tunnel:
 
 # --- mutexes -----------------------------------------------------------------------------
 
-def reachable_pairs(task: Task) -> np.ndarray:
-    """R[p, q]: atoms p and q may hold together in a reachable state (R[p, p]: p may hold).
+def bits(mask: int):
+    """The members of a set of atoms held as the bits of an integer, lowest first."""
+    while mask:
+        low = mask & -mask
+        yield low.bit_length() - 1
+        mask ^= low
+
+
+def mask_of(atoms) -> int:
+    m = 0
+    for f in atoms:
+        m |= 1 << f
+    return m
+
+
+def reachable_pairs(task: Task) -> list[int]:
+    """pairs[p]: the atoms that may hold together with p in a reachable state, as bits (bit p
+    itself: p may hold at all).
 
     The fixpoint of h²: a pair is reachable if it holds initially, or if some action whose
     preconditions are pairwise reachable adds both, or adds one while the other, pairwise
-    reachable with all the preconditions, is neither deleted nor required false."""
-    n = len(task.atoms)
-    reach = np.zeros((n, n), dtype=bool)
-    init = np.fromiter(task.init, dtype=np.intp)
-    reach[np.ix_(init, init)] = True
-    acts = [(np.fromiter(a.pre, dtype=np.intp, count=len(a.pre)),
-             np.fromiter(a.adds, dtype=np.intp, count=len(a.adds)),
-             np.fromiter(a.dels | a.adds | a.pre_not, dtype=np.intp)) for a in task.actions if a.adds]
-    # semi-naive: an action is looked at again only when a row of one of its preconditions
-    # (or, for one without any, the reachable atoms) has grown since it was last looked at
+    reachable with all the preconditions, is neither deleted nor required false.  Semi-naive:
+    an action is looked at again only when the row of one of its preconditions has grown (or,
+    for an action without any, when anything has)."""
+    pairs = [0] * len(task.atoms)
+    start = mask_of(task.init)
+    for f in task.init:
+        pairs[f] = start
+    reached = start                                   # the atoms that may hold at all
+    acts = [(sorted(a.pre), mask_of(a.pre), sorted(a.adds), mask_of(a.adds),
+             mask_of(a.dels | a.adds | a.pre_not)) for a in task.actions if a.adds]
     readers: dict[int, list[int]] = {}
-    for k, (pre, _, _) in enumerate(acts):
-        for p in pre.tolist() or [-1]:
+    for k, (pre, _, _, _, _) in enumerate(acts):
+        for p in pre or [-1]:
             readers.setdefault(p, []).append(k)
-    todo = set(range(len(acts)))
+    todo = range(len(acts))
     while todo:
         grown: set[int] = set()
-        for k in sorted(todo):
-            pre, adds, gone = acts[k]
-            if len(pre):
-                rows = reach[pre]
-                if not rows[:, pre].all():
-                    continue
-                kept = rows.all(axis=0)
+        for k in todo:
+            pre, pre_mask, adds, add_mask, gone = acts[k]
+            kept = reached
+            for p in pre:
+                row = pairs[p]
+                if row & pre_mask != pre_mask:
+                    break
+                kept &= row
             else:
-                kept = reach.diagonal().copy()
-            kept[gone] = False
-            others = np.flatnonzero(kept)
-            together = reach[adds][:, adds]
-            if not together.all():
-                reach[np.ix_(adds, adds)] = True
-                grown.update(adds.tolist())
-            if len(others):
-                known = reach[adds][:, others]
-                if not known.all():
-                    reach[np.ix_(adds, others)] = True
-                    reach[np.ix_(others, adds)] = True
-                    grown.update(adds.tolist())
-                    grown.update(others[~known.all(axis=0)].tolist())
-        todo = {k for p in grown for k in readers.get(p, ())} | (set(readers.get(-1, ())) if grown else set())
-    return reach
+                kept = (kept & ~gone) | add_mask
+                for p in adds:
+                    new = kept & ~pairs[p]
+                    if new:
+                        pairs[p] |= new
+                        grown.add(p)
+                        for q in bits(new & ~add_mask):
+                            pairs[q] |= 1 << p
+                            grown.add(q)
+                reached |= add_mask
+        todo = sorted({k for p in grown for k in readers.get(p, ())}
+                      | (set(readers.get(-1, ())) if grown else set()))
+    return pairs
 
 
-def possible(action: Action, reach: np.ndarray) -> bool:
+def possible(action: Action, pairs: list[int]) -> bool:
     """The action's preconditions may all hold at once (and none is also required false)."""
-    pre = np.fromiter(action.pre, dtype=np.intp, count=len(action.pre))
-    return not (action.pre & action.pre_not) and bool(reach[np.ix_(pre, pre)].all())
+    need = mask_of(action.pre)
+    return not (action.pre & action.pre_not) and all(pairs[p] & need == need for p in action.pre)
 
 
-def groups(reach: np.ndarray, atoms: frozenset[int]) -> list[list[int]]:
+def groups(pairs: list[int], atoms: frozenset[int]) -> list[list[int]]:
     """Cliques of the mutex graph among `atoms` (at most one of each holds), found greedily:
     from each atom whose mutexes no clique so far covers, add the lowest-numbered atom mutex
     with all chosen so far, preferring one with an uncovered mutex to the first."""
-    idx = np.array(sorted(atoms), dtype=np.intp)
-    if len(idx) < 2:
-        return []
-    mutex = ~reach[np.ix_(idx, idx)]
-    np.fill_diagonal(mutex, False)
-    uncovered = mutex.copy()
+    among = mask_of(atoms)
+    mutex = {p: among & ~pairs[p] & ~(1 << p) for p in sorted(atoms)}
+    uncovered = dict(mutex)
     found: list[list[int]] = []
-    for start in range(len(idx)):
-        if not uncovered[start].any():
+    for start in sorted(atoms):
+        if not uncovered[start]:
             continue
-        clique = [start]
-        candidates = mutex[start].copy()
-        while candidates.any():
+        clique = 1 << start
+        candidates = mutex[start]
+        while candidates:
             fresh = candidates & uncovered[start]
-            pick = int(np.flatnonzero(fresh if fresh.any() else candidates)[0])
-            clique.append(pick)
+            pick = next(bits(fresh or candidates))
+            clique |= 1 << pick
             candidates &= mutex[pick]
-        members = np.array(clique, dtype=np.intp)
-        uncovered[np.ix_(members, members)] = False
-        found.append(sorted(int(idx[m]) for m in clique))
+        members = list(bits(clique))
+        for m in members:
+            uncovered[m] &= ~clique
+        found.append(members)
     return found
 
 
@@ -194,47 +203,3 @@ def _roles(task: Task, hub: int, tokens: frozenset[int]) -> Tunnel | None:
     if not opens:
         return None
     return Tunnel(hub, tokens, frozenset(opens), frozenset(closes), token_of)
-
-
-# --- actions that undo each other -------------------------------------------------------
-
-def idle(first: Action, then: Action, reach: np.ndarray) -> bool:
-    """Doing `first` and then `then` leaves every state where both can be done as it was:
-    what they add held before, and what they delete was false before (required false, or
-    mutex with something required)."""
-    if then.pre & first.dels or then.pre_not & first.adds:
-        return False                              # `then` can never follow `first`
-    pre = first.pre | (then.pre - first.adds)
-    pre_not = first.pre_not | (then.pre_not - first.dels)
-    adds = then.adds | (first.adds - then.dels)
-    dels = (first.dels | then.dels) - adds
-    if not adds <= pre:
-        return False
-    required = np.fromiter(pre, dtype=np.intp, count=len(pre))
-    return all(d in pre_not or (len(required) and not reach[d, required].all()) for d in dels)
-
-
-def idle_pairs_in_steps(task: Task, hand: Tunnel, reach: np.ndarray) -> list[tuple[int, int]]:
-    """The (open, close) pairs of one token that together change nothing."""
-    by_token: dict[int, tuple[list[int], list[int]]] = {}
-    for i in sorted(hand.opens | hand.closes):
-        by_token.setdefault(hand.token_of[i], ([], []))[i in hand.closes].append(i)
-    return [(o, c) for opens, closes in by_token.values() for o in opens for c in closes
-            if idle(task.actions[o], task.actions[c], reach)]
-
-
-def idle_pairs_in_sequence(task: Task, reach: np.ndarray) -> list[tuple[int, int]]:
-    """The pairs (a, b) of actions such that b right after a changes nothing: b gives back
-    what a took of its preconditions, found through the actions that add those atoms."""
-    adders: dict[int, set[int]] = {}
-    for j, b in enumerate(task.actions):
-        for f in b.adds:
-            adders.setdefault(f, set()).add(j)
-    pairs = []
-    for i, a in enumerate(task.actions):
-        taken = a.pre & a.dels
-        if not taken:
-            continue
-        candidates = set.intersection(*(adders.get(f, set()) for f in taken))
-        pairs += [(i, j) for j in sorted(candidates) if idle(a, task.actions[j], reach)]
-    return pairs

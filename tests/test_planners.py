@@ -106,7 +106,7 @@ def test_asp_horizon_limit_is_an_impasse(blocksworld):
 
 
 def test_asp_time_limit_is_an_impasse(blocksworld):
-    init, goal = random_problem(blocksworld, 14, 3)
+    init, goal = random_problem(blocksworld, 40, 3)
     started = time.monotonic()
     result = plan(blocksworld, init, goal, Limits(max_seconds=0.5), planner="asp")
     assert isinstance(result, Impasse) and "wall time" in result.reason
