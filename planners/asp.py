@@ -78,7 +78,7 @@ def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Li
     texts = list(atom.ids)
     task = Task(texts, actions, frozenset(atom(f) for f in state if f in changing),
                 frozenset(goal_in), frozenset(goal_out))
-    return _Search(task, {a["name"]: a["cost"] for a in ground}, limits).run(deadline)
+    return _Search(task, {a["name"]: a["cost"] for a in ground}, limits, deadline).run(deadline)
 
 
 def _exact(cost: float) -> Fraction:
@@ -89,9 +89,15 @@ def _exact(cost: float) -> Fraction:
 class _Search:
     """The facts of a task for asp.lp, and the search over horizons."""
 
-    def __init__(self, task: Task, costs: dict[str, float], limits: Limits) -> None:
+    def __init__(self, task: Task, costs: dict[str, float], limits: Limits, deadline: float) -> None:
         self.costs, self.limits = costs, limits
-        self.reach = analysis.reachable_pairs(task)
+        # h² may take a quarter of the time left; past it, no mutex is known (its cost grows
+        # with the pairs of atoms: 0.02 s for 20 blocks, 3 s for 60)
+        now = time.monotonic()
+        self.reach = analysis.reachable_pairs(task, now + (deadline - now) / 4)
+        if self.reach is None:
+            everything = (1 << len(task.atoms)) - 1
+            self.reach = [everything] * len(task.atoms)
         # an action whose preconditions are mutex can never be done: it goes
         self.task = Task(task.atoms, [a for a in task.actions if analysis.possible(a, self.reach)],
                          task.init, task.goal, task.goal_not)

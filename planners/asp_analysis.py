@@ -21,6 +21,8 @@ not add (an add wins, as in the encoding).
 """
 from __future__ import annotations
 
+import math
+import time
 from dataclasses import dataclass, field
 
 
@@ -72,9 +74,10 @@ def mask_of(atoms) -> int:
     return m
 
 
-def reachable_pairs(task: Task) -> list[int]:
+def reachable_pairs(task: Task, deadline: float = math.inf) -> list[int] | None:
     """pairs[p]: the atoms that may hold together with p in a reachable state, as bits (bit p
-    itself: p may hold at all).
+    itself: p may hold at all); None if the fixpoint is not reached by `deadline` (a
+    time.monotonic() value).
 
     The fixpoint of h²: a pair is reachable if it holds initially, or if some action whose
     preconditions are pairwise reachable adds both, or adds one while the other, pairwise
@@ -92,10 +95,12 @@ def reachable_pairs(task: Task) -> list[int]:
     for k, (pre, _, _, _, _) in enumerate(acts):
         for p in pre or [-1]:
             readers.setdefault(p, []).append(k)
-    todo = range(len(acts))
+    todo: list[int] = list(range(len(acts)))
     while todo:
-        grown: set[int] = set()
-        for k in todo:
+        grown = 0                                     # the atoms whose rows grew
+        for n, k in enumerate(todo):
+            if n % 512 == 511 and time.monotonic() > deadline:
+                return None
             pre, pre_mask, adds, add_mask, gone = acts[k]
             kept = reached
             for p in pre:
@@ -104,18 +109,23 @@ def reachable_pairs(task: Task) -> list[int]:
                     break
                 kept &= row
             else:
+                # every atom added is now reachable with every atom of `kept`, and back
                 kept = (kept & ~gone) | add_mask
+                others = 0
                 for p in adds:
                     new = kept & ~pairs[p]
                     if new:
                         pairs[p] |= new
-                        grown.add(p)
-                        for q in bits(new & ~add_mask):
-                            pairs[q] |= 1 << p
-                            grown.add(q)
+                        grown |= 1 << p
+                        others |= new & ~add_mask
+                for q in bits(others):
+                    pairs[q] |= add_mask
+                grown |= others
                 reached |= add_mask
-        todo = sorted({k for p in grown for k in readers.get(p, ())}
-                      | (set(readers.get(-1, ())) if grown else set()))
+        woken = {k for p in bits(grown) for k in readers.get(p, ())}
+        if grown:
+            woken.update(readers.get(-1, ()))
+        todo = sorted(woken)
     return pairs
 
 
