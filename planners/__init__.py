@@ -5,8 +5,9 @@ Two planners read the same operators of a domain:
 * ``htn``: SHOP2-style total-order HTN decomposition, written in Prolog
   (planners/htn.pl).  A goal is planned as the task ``achieve(Goal)``, for
   which the domain provides methods; tasks may also be given directly.
-* ``asp``: sequential planning in clingo, multi-shot with the horizon grown
-  one step at a time, so its plans are shortest (planners/asp.py).
+* ``asp``: planning in clingo, multi-shot with the horizon grown one step at a
+  time, so its plans are cheapest by the domain's cost/2 (shortest where actions
+  cost alike) (planners/asp.py).
 
 Every planner returns an `Impasse` with a reason rather than hang or raise
 on a problem it cannot solve within its `Limits`.  `validate` applies a plan

@@ -2,12 +2,17 @@
 
 The operators are grounded by midca/logic/pl/ground.pl; planners/asp_analysis.py then
 finds what they imply (mutexes and invariants, and whether every action goes through
-one hand, which makes a step of two actions); planners/asp.lp is the encoding.  The
+one resource that is taken and given back, which makes a step of two actions); planners/asp.lp is the encoding.  The
 horizon grows one step at a time (`step(t)` and `check(t)` are grounded for each new
 t and the goal is asked for with the external `query(t)`), so the first plan found
 has the fewest steps.  Plans are cheapest by cost/2 (1 an action if it says nothing):
 where steps may cost differently, each horizon's plans are optimized and the horizon
 grows on while a plan of more steps could still cost less than the best so far.
+
+`Limits.max_horizon` bounds a plan's length in actions.  A plan's stats: `horizon`, its
+length; `steps`, the steps it took (fewer than its actions with two-phase steps);
+`optimal`, False when a limit stopped the search after a plan was found but before it
+was shown that none costs less; `two_phase`, whether steps were of two phases.
 """
 from __future__ import annotations
 
@@ -92,7 +97,7 @@ class _Search:
     def __init__(self, task: Task, costs: dict[str, float], limits: Limits, deadline: float) -> None:
         self.costs, self.limits = costs, limits
         # h² may take a quarter of the time left; past it, no mutex is known (its cost grows
-        # with the pairs of atoms: 0.02 s for 20 blocks, 3 s for 60)
+        # with the pairs of atoms: 0.02 s for 460 atoms, 3 s for 3,700)
         now = time.monotonic()
         self.reach = analysis.reachable_pairs(task, now + (deadline - now) / 4)
         if self.reach is None:
@@ -101,31 +106,31 @@ class _Search:
         # an action whose preconditions are mutex can never be done: it goes
         self.task = Task(task.atoms, [a for a in task.actions if analysis.possible(a, self.reach)],
                          task.init, task.goal, task.goal_not)
-        self.hand = analysis.tunnel(self.task)
+        self.tunnel = analysis.tunnel(self.task)
         self.step_costs()
 
     # --- what a step may cost, and how few actions it may hold --------------------------
 
     def step_costs(self) -> None:
-        acts, hand = self.task.actions, self.hand
-        if hand is None:
+        acts, tunnel = self.task.actions, self.tunnel
+        if tunnel is None:
             costs = {a.cost for a in acts}
             self.middle = self.first = self.last = min(costs, default=0)
             self.uniform = len(costs) <= 1
             self.fewest = (1, 1, 1)                        # actions: first, middle, last step
             self.unfinished_end = False
             return
-        neutral = [i for i in range(len(acts)) if i not in hand.opens and i not in hand.closes]
+        neutral = [i for i in range(len(acts)) if i not in tunnel.opens and i not in tunnel.closes]
         by_token: dict[int, tuple[set[int], set[int]]] = {}
-        for i in hand.opens | hand.closes:
-            by_token.setdefault(hand.token_of[i], (set(), set()))[i in hand.closes].add(acts[i].cost)
+        for i in tunnel.opens | tunnel.closes:
+            by_token.setdefault(tunnel.token_of[i], (set(), set()))[i in tunnel.closes].add(acts[i].cost)
         pairs = {o + c for opens, closes in by_token.values() for o in opens for c in closes}
         middle = pairs | {acts[i].cost for i in neutral}
-        starts_held = hand.hub not in self.task.init
-        # the plan may end with the hand taken: some token the goal allows
-        self.unfinished_end = any(self.allowed_at_end(v) for v in hand.tokens)
-        lone_open = {acts[i].cost for i in hand.opens} if self.unfinished_end else set()
-        lone_close = {acts[i].cost for i in hand.closes} if starts_held else set()
+        starts_held = tunnel.hub not in self.task.init
+        # the plan may end with the resource taken: some token the goal allows
+        self.unfinished_end = any(self.allowed_at_end(v) for v in tunnel.tokens)
+        lone_open = {acts[i].cost for i in tunnel.opens} if self.unfinished_end else set()
+        lone_close = {acts[i].cost for i in tunnel.closes} if starts_held else set()
         self.middle = min(middle, default=0)
         self.first = min(lone_close, default=0) if starts_held else min(middle | lone_open, default=0)
         self.last = min(middle | lone_open, default=0)
@@ -155,11 +160,11 @@ class _Search:
     # --- the facts ---------------------------------------------------------------------
 
     def facts(self) -> str:
-        task, hand, out = self.task, self.hand, []
+        task, tunnel, out = self.task, self.tunnel, []
         for i, a in enumerate(task.actions):
-            phase = 2 if hand is not None and i in hand.closes else 1
+            phase = 2 if tunnel is not None and i in tunnel.closes else 1
             out.append(f"action({i}). phase({i},{phase}). cost({i},{a.cost}).")
-            if hand is not None and i in hand.opens:
+            if tunnel is not None and i in tunnel.opens:
                 out.append(f"opens({i}).")
             for key, atoms in (("pre", a.pre), ("pre_not", a.pre_not), ("del", a.dels), ("add", a.adds)):
                 out += [f"{key}({i},{f})." for f in sorted(atoms)]
@@ -170,7 +175,7 @@ class _Search:
         for g, members in enumerate(analysis.groups(self.reach, used)):
             out.append(f"group({g}).")
             out += [f"member({g},{f})." for f in members]
-        if hand is not None and self.unfinished_end:
+        if tunnel is not None and self.unfinished_end:
             out.append("unfinished_end.")
         if not self.uniform:
             out.append("optimize.")
@@ -207,7 +212,7 @@ class _Search:
                 parts.insert(0, ("step", [clingo.Number(steps)]))
             if best is not None:
                 parts.append(("bound", [clingo.Number(steps), clingo.Number(best[0])]))
-            if self.hand is not None and 2 * steps > limits.max_horizon:
+            if self.tunnel is not None and 2 * steps > limits.max_horizon:
                 parts.append(("length", [clingo.Number(steps), clingo.Number(limits.max_horizon)]))
             ctl.ground(parts)
             query = clingo.Function("query", [clingo.Number(steps)])
@@ -245,7 +250,7 @@ class _Search:
         cost = sum(self.costs[n] for n in names)
         last = max((t for (t, _), _ in order), default=0)
         return Plan(names, cost, stats={"horizon": len(names), "steps": last, "optimal": optimal,
-                                        "two_phase": self.hand is not None})
+                                        "two_phase": self.tunnel is not None})
 
     def phase(self, i: int) -> int:
-        return 2 if self.hand is not None and i in self.hand.closes else 1
+        return 2 if self.tunnel is not None and i in self.tunnel.closes else 1

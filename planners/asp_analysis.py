@@ -12,12 +12,13 @@ that the solver would otherwise have to rediscover at every step and horizon:
 * `tunnel`: an atom `hub` that every action needs, alone or with one of the atoms
   `tokens`, such that an action that takes the hub away gives one token and must be
   followed at once by an action that takes that token and gives the hub back (one
-  hand that picks things up and puts them down).  Each such pair is then one step
-  of two phases, which halves the horizon and takes away the states in between.
+  resource, taken and given back: a single arm, one key).  Each such pair is then one
+  step of two phases, which halves the horizon and takes away the states in between.
 
 Everything here is found from the ground actions alone; nothing knows a domain.
-Atoms and actions are numbered; an action's `dels` are the atoms it deletes and does
-not add (an add wins, as in the encoding).
+Atoms and actions are numbered, and a set of atoms is often held as the bits of an
+integer (`mask_of`, `bits`); an action's `dels` are the atoms it deletes and does not
+add (an add wins, as in the encoding).
 """
 from __future__ import annotations
 
@@ -28,6 +29,8 @@ from dataclasses import dataclass, field
 
 @dataclass(frozen=True)
 class Action:
+    """A ground action: its name (the operator's head; instances may share one), what it
+    needs true and false, deletes and adds, and its cost (an integer)."""
     name: str
     pre: frozenset[int]
     pre_not: frozenset[int]
@@ -48,7 +51,7 @@ class Task:
 
 @dataclass
 class Tunnel:
-    """One hand, as `tunnel` finds it: `opens` take the hub and give a token, `closes`
+    """One resource taken and given back, as `tunnel` finds it: `opens` take the hub and give a token, `closes`
     take a token and give the hub; the others keep the hub and touch no token."""
     hub: int
     tokens: frozenset[int]
@@ -160,11 +163,10 @@ def groups(pairs: list[int], atoms: frozenset[int]) -> list[list[int]]:
     return found
 
 
-# --- the tunnel through one hand --------------------------------------------------------
+# --- the tunnel through one resource -----------------------------------------------------
 
 def tunnel(task: Task) -> Tunnel | None:
-    """The first hub (in atom order) that every action goes through, as the module says;
-    None if there is none.
+    """The first hub (in atom order) that every action goes through; None if none does.
 
     With `hub` h and `tokens` V: an action that needs h either keeps h and touches no token
     or deletes h and adds exactly one token; every other action needs exactly one token v,
