@@ -34,24 +34,32 @@ from midca.planners import Limits, Plan, plan, validate
 SIZES = [10, 12, 15, 20]
 
 PEER = """
+% Input: block(X); init_on(X,Y) and goal_on(X,Y), Y a block or the table.
+
 #program base.
+% Define: the places a block can go, and the initial state
 place(table).
 place(X) :- block(X).
 on(X,Y,0) :- init_on(X,Y).
 
 #program step(t).
+% Guess: one move a step, of block X onto place Y
 1 { move(X,Y,t) : block(X), place(Y), X != Y } 1.
-:- move(X,_,t), on(_,X,t-1).                  % X is clear
-:- move(_,Y,t), block(Y), on(_,Y,t-1).        % Y is clear, unless it is the table
-:- move(X,Y,t), on(X,Y,t-1).                  % no move to where X already is
+% Check: X is clear, Y is clear unless it is the table, X is not there already
+:- move(X,_,t), on(_,X,t-1).
+:- move(_,Y,t), block(Y), on(_,Y,t-1).
+:- move(X,Y,t), on(X,Y,t-1).
+% Define: the effect of the move, and inertia
 moved(X,t) :- move(X,_,t).
 on(X,Y,t) :- move(X,Y,t).
 on(X,Y,t) :- on(X,Y,t-1), not moved(X,t).
 
 #program check(t).
+% Check: the goal holds after step t, while query(t) is true
 #external query(t).
 :- query(t), goal_on(X,Y), not on(X,Y,t).
 
+% Output
 #show move/3.
 """
 
