@@ -17,7 +17,7 @@
 %
 %   action(A)              a ground action
 %   pre(A,F), pre_not(A,F) F must hold (must not hold) before A
-%   del(A,F), add(A,F)     A deletes (adds) F; an add wins over a delete
+%   del(A,F), add(A,F)     A deletes F (and does not add it), A adds F
 %   cost(A,C)              what A costs, an integer
 %   phase(A,P)             A is done in phase P, 1 or 2, of a step
 %   opens(A)               A (phase 1) takes the resource: phase 2 of its step
@@ -66,7 +66,7 @@ closed(t) :- occurs(A,t), phase(A,2).
 :- occurs(A,t), phase(A,1), pre(A,F), not holds(F,t-1).
 :- occurs(A,t), phase(A,1), pre_not(A,F), holds(F,t-1).
 
-lost(F,t,1) :- occurs(A,t), phase(A,1), del(A,F), not add(A,F).
+lost(F,t,1) :- occurs(A,t), phase(A,1), del(A,F).
 between(F,t) :- occurs(A,t), phase(A,1), add(A,F), tested(F).
 between(F,t) :- holds(F,t-1), not lost(F,t,1), tested(F).
 :- occurs(A,t), phase(A,2), pre(A,F), not between(F,t).
@@ -75,7 +75,7 @@ between(F,t) :- holds(F,t-1), not lost(F,t,1), tested(F).
 % ------------------------------------------------------------------------------
 % Define: effects (phase 2 after phase 1) and inertia
 % ------------------------------------------------------------------------------
-lost(F,t,2) :- occurs(A,t), phase(A,2), del(A,F), not add(A,F).
+lost(F,t,2) :- occurs(A,t), phase(A,2), del(A,F).
 holds(F,t) :- occurs(A,t), phase(A,2), add(A,F).
 holds(F,t) :- occurs(A,t), phase(A,1), add(A,F), not lost(F,t,2).
 holds(F,t) :- holds(F,t-1), not lost(F,t,1), not lost(F,t,2).
