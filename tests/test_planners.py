@@ -490,3 +490,21 @@ def test_asp_plans_cost_what_uniform_cost_search_finds(tmp_path_factory, blocksw
     checked(domain, init, goal, found)
     assert found.cost == cheapest_by_search(domain, init, goal) == cost_of(domain, found.actions)
     assert found.stats["two_phase"] and found.stats["optimal"]
+
+
+def test_asp_two_phase_steps_keep_instances_apart_that_share_a_name(tmp_path):
+    # One arm: every action takes it or gives it back, so steps are of two phases.  fetch(X)
+    # binds the place P in its precondition: fetching the key from the hall and from the
+    # shed are two actions of one name, with their own effects.
+    arm = written_domain(tmp_path, "arm",
+        "type(thing).\ntype(place).\npredicate(at(thing, place)).\npredicate(held(thing)).\n"
+        "predicate(free).\n"
+        "operator(fetch(X), [free, at(X, P)], [free, at(X, P)], [held(X)]).\n"
+        "operator(leave(X, P), [held(X), place(P)], [held(X)], [at(X, P), free]).\n")
+    state = ["thing(key)", "thing(box)", "place(hall)", "place(shed)", "place(yard)", "free",
+             "at(key,shed)", "at(box,hall)"]
+    goal = ["at(key,yard)", "at(box,shed)"]
+    found = plan(arm, state, goal, planner="asp")
+    checked(arm, state, goal, found)
+    assert found.stats["two_phase"] and found.stats["steps"] == 2
+    assert sorted(found.actions) == ["fetch(box)", "fetch(key)", "leave(box,shed)", "leave(key,yard)"]
