@@ -224,17 +224,21 @@ def test_malformed_views_are_logged_and_ignored(link, capsys):
 
 
 @needs_ros
-def test_a_malformed_message_still_shows_the_robot_is_there(link, monkeypatch):
+def test_a_malformed_message_still_shows_the_robot_is_there(link):
+    # No sleeps against the time limit: the link is made to have heard nothing for long,
+    # then a malformed view arrives, then the silence is made long again.
     from midca.robot import world as robot_world
     from midca.robot.world import RobotLost
     robot, world = link
     settle(world, robot, START)
-    monkeypatch.setattr(robot_world, "LOST_AFTER", 0.5)
-    time.sleep(0.3)
-    robot.view(seen(START, names=["a"]))
-    time.sleep(0.3)
+    silent = 2 * robot_world.LOST_AFTER
+    world.link.last_heard = time.monotonic() - silent
+    robot.view(seen(START, names=["a"]))                             # malformed
+    deadline = time.monotonic() + WAIT
+    while time.monotonic() - world.link.last_heard > robot_world.LOST_AFTER and time.monotonic() < deadline:
+        world.link.spin(0.05)
     world.observe()                                                  # heard: not lost
-    time.sleep(0.7)
+    world.link.last_heard -= silent
     with pytest.raises(RobotLost, match="connection is lost"):       # silence: lost
         world.observe()
 
