@@ -95,17 +95,21 @@ def test_gui_without_a_display_is_refused_in_one_line(tmp_path):
 @pytest.mark.skipif(shutil.which("xvfb-run") is None,
                     reason="needs xvfb-run (scripts/setup.sh installs it for the tests)")
 def test_gui_opens_a_pybullet_window_on_a_virtual_display(tmp_path):
+    # xvfb-run -a looks for a free display from 99 by its lock files, which another
+    # machine's X server in the same network namespace (a container's, a chroot's) does
+    # not see: start the search from a number of this process's own.
+    xvfb = ["xvfb-run", "-a", "-n", str(100 + os.getpid() % 800)]
     probe = ("from midca.robot.sim import Sim; import pybullet as p\n"
              "with Sim(gui=True) as s:\n"
              "    s.add_block('a', (0.6, 0.1)); s.step(10)\n"
              "    print('method', p.getConnectionInfo(s.client)['connectionMethod'], p.GUI)\n")
-    r = subprocess.run(["xvfb-run", "-a", sys.executable, "-c", probe], capture_output=True,
+    r = subprocess.run([*xvfb, sys.executable, "-c", probe], capture_output=True,
                        text=True, cwd=tmp_path, timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]
     line = next(l for l in r.stdout.splitlines() if l.startswith("method"))
     method, gui = line.split()[1:]
     assert method == gui                             # a GUI connection: a window, not DIRECT
-    r = subprocess.run(["xvfb-run", "-a", str(MIDCA), "robot", "sim", "--gui", "--max-seconds", "1"],
+    r = subprocess.run([*xvfb, str(MIDCA), "robot", "sim", "--gui", "--max-seconds", "1"],
                        capture_output=True, text=True, cwd=tmp_path, timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]
     assert "robot: ready (simple model, 4 pieces)" in r.stdout
