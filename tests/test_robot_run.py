@@ -55,7 +55,8 @@ def test_a_skill_that_always_fails_makes_the_agent_plan_again_not_crash(tmp_path
 def test_a_robot_node_that_goes_away_ends_the_run_cleanly_within_seconds(tmp_path, how):
     # Killed (SIGKILL: no goodbye) or at the end of its time (a clean shutdown).
     from midca.robot import ros
-    node = subprocess.Popen([str(MIDCA), "robot", "sim", "--max-seconds", "8" if how == "time_up" else "120"],
+    # The node's time must outlast the agent's start on a busy machine (8 s did not, once).
+    node = subprocess.Popen([str(MIDCA), "robot", "sim", "--max-seconds", "20" if how == "time_up" else "120"],
                             cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     agent = subprocess.Popen([str(MIDCA), "run", "--robot", "ros", "--strategy", "exogenous",
                               "--set", "fire_probability=0", "--cycles", "100000", "--trace", "t.jsonl"],
