@@ -16,6 +16,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from midca import interrupt
 from midca.errors import KbError, UnknownName
 from midca.logic import prolog
 from midca.logic.domain import _findings, resolve_domain
@@ -87,7 +88,7 @@ def run_grid(exp: Experiment, seeds: int, jobs: int, cycles: int, meta: bool,
     grid = exp.jobs(seeds, cycles, meta)
     results = []
     ctx = multiprocessing.get_context("spawn")        # each worker starts its own SWI-Prolog
-    with ctx.Pool(max(1, jobs)) as pool:
+    with ctx.Pool(max(1, jobs), initializer=interrupt.install) as pool:   # Ctrl-C ends workers too
         for row in pool.imap_unordered(one_run, grid):
             results.append(row)
             if progress:

@@ -16,6 +16,7 @@ import os
 import sys
 
 from midca import __version__
+from midca import interrupt
 from midca.cli import (check, console, doctor, experiment, explain, gen, learn, plan, robot, ros, run,
                        trace, validate)
 from midca.errors import KbError, MidcaError
@@ -63,26 +64,35 @@ def main(argv: list[str] | None = None) -> int:
     if args.trust:                     # child processes (a robot node, experiment workers) too
         from midca.logic.domain import TRUST
         os.environ[TRUST] = "1"
+    interrupt.install()
     try:
         return VERBS[args.verb].run(args)
+    except BaseException as e:
+        if isinstance(e, KeyboardInterrupt) or interrupt.requested():
+            print("midca: interrupted", file=sys.stderr)
+            return interrupt.EXIT
+        return _failed(args.verb, e)
+
+
+def _failed(verb: str, error: BaseException) -> int:
+    """The exit code of an error, and its one line on stderr."""
+    try:
+        raise error
     except KbError as e:               # its findings name the file and line
         print(e, file=sys.stderr)
         return e.exit_code
     except MidcaError as e:
-        print(f"midca {args.verb}: {e}", file=sys.stderr)
+        print(f"midca {verb}: {e}", file=sys.stderr)
         return e.exit_code
     except PrologUnavailable as e:
         print(f"midca: {e}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print("midca: interrupted", file=sys.stderr)
-        return 130
     except BrokenPipeError:            # the reader went away (| head): not an error of ours
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except Exception as e:             # a bug in midca: one line, the traceback on request
         if os.environ.get("MIDCA_DEBUG"):
             raise
-        print(f"midca {args.verb}: internal error: {e.__class__.__name__}: {e} "
+        print(f"midca {verb}: internal error: {e.__class__.__name__}: {e} "
               "(set MIDCA_DEBUG=1 for the traceback)", file=sys.stderr)
         return 1

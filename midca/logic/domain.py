@@ -286,7 +286,7 @@ class Domain:
 
     def stacks(self, state: Iterable[str]) -> list[list[str]] | None:
         """The state as stacks (bottom first), if the domain defines stacks/1 to draw it."""
-        r = prolog.janus().query_once("kb_stacks(M, S, T)", {"M": self.module, "S": joined(state)})
+        r = prolog.query_once("kb_stacks(M, S, T)", {"M": self.module, "S": joined(state)})
         # (fails, rather than errs, for a domain without stacks/1)
         return r["T"] if r["truth"] is True else None
 

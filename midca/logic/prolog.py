@@ -14,6 +14,8 @@ import sys
 from importlib.resources import files
 from pathlib import Path
 
+from midca import interrupt
+
 HOME_FILE = Path(sys.prefix) / "midca-swi-home"   # written by scripts/setup.sh
 MIN_VERSION = 90112
 
@@ -79,15 +81,26 @@ def once(query: str, **inputs) -> dict:
     An error that the query raises becomes a QueryError (what SWI-Prolog says about
     it, never the raw error term); a query that fails is a bug in midca.
     """
-    jn = janus()
-    try:
-        r = jn.query_once(query, inputs)
-    except jn.PrologError as e:
-        lines = [line.strip() for line in str(e).splitlines() if line.strip()]
-        raise QueryError(lines[0] if lines else "an error without a message") from e
+    r = query_once(query, inputs)
     if r.get("truth") is not True:
         raise RuntimeError(f"internal error: the Prolog query {query!r} failed")
     return r
+
+
+def query_once(query: str, inputs: dict) -> dict:
+    """janus's query_once, with its errors as QueryError; Ctrl-C ends it (midca.interrupt)."""
+    jn = janus()
+    try:
+        with interrupt.inside_prolog():
+            r = jn.query_once(query, inputs)
+        if interrupt.requested():              # a rule that caught the interrupt as an error
+            raise KeyboardInterrupt
+        return r
+    except jn.PrologError as e:
+        if interrupt.requested():
+            raise KeyboardInterrupt from None
+        lines = [line.strip() for line in str(e).splitlines() if line.strip()]
+        raise QueryError(lines[0] if lines else "an error without a message") from e
 
 
 def version() -> str:

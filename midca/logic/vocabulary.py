@@ -77,8 +77,8 @@ class Vocabulary:
         """The weaker goal weaker_goal/2 offers for a goal out of reach, if any."""
         if "weaker_goal/2" not in self.defined:
             return None
-        r = prolog.janus().query_once("agent_weaker(M, S, G, W)",
-                                      {"M": self.module, "S": joined(state), "G": list(goal)})
+        r = prolog.query_once("agent_weaker(M, S, G, W)",
+                              {"M": self.module, "S": joined(state), "G": list(goal)})
         return tuple(r["W"]) if r["truth"] is True else None
 
     def strategies(self) -> tuple[dict[str, tuple[str, ...]], str]:
