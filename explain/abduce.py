@@ -186,6 +186,12 @@ class _Program:
     blockers: int = 0                            # blocker(j) parts grounded so far
 
 
+def _cost(hypothesis, cost) -> int:
+    if cost.type != clingo.SymbolType.Number:
+        raise KbError(f"abducible({hypothesis}, {cost}): the cost of an abducible is an integer")
+    return cost.number
+
+
 def _collect(ctl: clingo.Control, name: str, arity: int):
     return [a.symbol.arguments for a in ctl.symbolic_atoms.by_signature(name, arity)]
 
@@ -213,7 +219,7 @@ def _build(domain, statics: frozenset, slots: int, events: Iterable[dict],
                  frozenset(a[0] for a in _collect(ctl, "fluent", 1)),
                  frozenset(a[0] for a in _collect(ctl, "literal", 1)))
     p.events = frozenset(a[0] for a in _collect(ctl, "event", 1))
-    p.costs = {h: c.number for h, c in _collect(ctl, "abducible", 2)}
+    p.costs = {h: _cost(h, c) for h, c in _collect(ctl, "abducible", 2)}
     p.causes = {r: e for r, e in _collect(ctl, "cause", 2)}
     for r, a in _collect(ctl, "if", 2):
         p.antecedents.setdefault(r, []).append(a)

@@ -32,6 +32,13 @@ def _signature(term) -> str | None:
     return None
 
 
+def _not_a_number(term) -> bool:
+    """A constant that is no integer (a name, a string): never a cost.  Variables and
+    arithmetic are left to grounding."""
+    return (term.ast_type == clingo.ast.ASTType.SymbolicTerm
+            and term.symbol.type != clingo.SymbolType.Number)
+
+
 def pattern_heads(files: Iterable[Path]) -> list[tuple[str, list, str, int]]:
     """(predicate, argument terms, file, line) of every rule head in the files."""
     heads = []
@@ -49,7 +56,8 @@ def pattern_heads(files: Iterable[Path]) -> list[tuple[str, list, str, int]]:
 
 
 def lint_patterns(domain) -> list[Finding]:
-    """Warnings about a domain's pattern files (explain*.lp), each at its file and line."""
+    """Findings about a domain's pattern files (explain*.lp), each at its file and line:
+    warnings, and an error for a cost that is not a number."""
     from midca.explain.abduce import pattern_files
     files = pattern_files(domain)
     events = prolog.once("kb_events(M, Es)", M=domain.module)["Es"] if domain.module else []
@@ -70,6 +78,9 @@ def lint_patterns(domain) -> list[Finding]:
         if name == "abducible" and len(args) in (1, 2):
             sig = _signature(args[0])
             abducible.add(sig)
+            if len(args) == 2 and _not_a_number(args[1]):
+                findings.append(Finding(file, line, f"the cost of abducible {sig} is {args[1]}, "
+                                                    "not a number: a cost is an integer", "error"))
             if sig and sig not in antecedents | required | event_names:
                 findings.append(Finding(file, line, f"abducible {sig} is used by no rule and is no "
                                                     "event of the domain (no if/2 or requires/2 "

@@ -15,7 +15,7 @@ from midca.errors import UnknownName, UsageError
 from midca.logic.domain import Domain, Problem, domains_root
 from midca.logic.vocabulary import Vocabulary
 
-from conftest import edit, midca
+from conftest import edit, line_of, midca
 
 TOWER_PLANS = [["unstack(d,b)", "putdown(d)", "pickup(c)", "stack(c,b)"],
                ["pickup(d)", "stack(d,c)"],
@@ -332,8 +332,33 @@ def test_an_error_in_a_domain_s_own_rule_is_one_line_naming_the_rule(domain_copy
                                    "goal_value(_, V) :- V is 1 / 0.\n")
     r = midca("run", "--domain", str(folder), "--cycles", "10", cwd=tmp_path)
     assert r.returncode == 1 and len(r.stderr.splitlines()) == 1, r.stderr
-    assert r.stderr.startswith("domain arsonist: goal_value/2 raised an error: ")
+    assert r.stderr.startswith(f"domain arsonist: goal_value/2 at {folder / 'aa_bad.pl'}:2 raised an error: ")
     assert "zero_divisor" in r.stderr
+
+
+@pytest.mark.parametrize("file, old, new, says", [
+    ("agent.pl", "goal_priority(_, 1).", "goal_priority(_, high).",
+     "goal_priority/2 at {file}:{line} answered high where an integer was expected"),
+    ("agent.pl", "    ;   Points = 0\n", "    ;   Points = lots\n",
+     "goal_value/2 at {file}:{line} answered lots where a number was expected"),
+    ("agent.pl", "scheduled_goal(1, [on(c, b)]).", "scheduled_goal(1, on(c, b)).",
+     "scheduled_goal/2 at {file}:{line} answered on(c,b) where a list of literals was expected"),
+    ("agent.pl", "goal_priority(_, 1).", "goal_priority(G, P) :- goal_priority(G, P).",
+     "goal_priority/2 at {file}:{line} did not answer within 10,000,000 inferences"),
+])
+def test_a_bad_answer_or_an_endless_rule_of_a_domain_names_the_rule_and_its_line(
+        domain_copy, tmp_path, file, old, new, says):
+    """What the cycle asks a domain is checked: the wrong kind of answer, or a rule that
+    never ends, is one line naming the rule's file and line (exit 1), not a raw error or a hang."""
+    folder = domain_copy("arsonist")
+    edit(folder / file, (old, new))
+    name = says.split("/")[0]
+    line = line_of(folder / file, rf"^{name}\(")
+    r = midca("run", "--domain", str(folder), "--cycles", "20", "--set", "fire_probability=0.9",
+              cwd=tmp_path)
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert r.stderr.splitlines() == [f"domain arsonist: " + says.format(file=folder / file, line=line)
+                                     + ("" if "inferences" not in says else " (a rule that never ends?)")]
 
 
 def test_an_agent_closed_leaves_no_prolog_module_behind():

@@ -88,6 +88,38 @@ def test_malformed_operator_is_reported(domain_copy):
                for f in e.value.findings)
 
 
+@pytest.mark.parametrize("file, text, pattern, message", [
+    ("domain.pl", "\noperator(wave(X), [holding(X)], [], []) :- true.\n", r"^operator\(wave",
+     "operator/4 is written as a rule: operators, events and methods are facts, read as data "
+     "(put what one needs in its preconditions)"),
+    ("domain.pl", "\noperator(wave(X), [holding(X), 42], [], []).\n", r"^operator\(wave",
+     "operator wave/1: 42 is not a goal"),
+    ("methods.pl", "\nmethod(move(X, Y), odd, [42], [stack(X, Y)]).\n", r"^method\(move\(X, Y\), odd",
+     "method for move/2: 42 is not a goal"),
+])
+def test_an_operator_or_method_that_is_not_data_is_one_finding_at_its_line(
+        domain_copy, file, text, pattern, message):
+    folder = domain_copy("blocksworld")
+    path = folder / file
+    path.write_text(path.read_text() + text)
+    with pytest.raises(KbError) as e:
+        Domain.load(folder)
+    assert [(f.line, f.message) for f in e.value.findings] == [(line_of(path, pattern), message)]
+
+
+def test_an_abducible_whose_cost_is_not_a_number_is_an_error_at_its_line(domain_copy, tmp_path):
+    folder = domain_copy("arsonist")
+    lp = folder / "explain.lp"
+    edit(lp, ("abducible(catchfire(X), 2)", "abducible(catchfire(X), two)"))
+    r = midca("check", str(folder), cwd=tmp_path)
+    assert r.returncode == 1
+    assert (f"arsonist/explain.lp:{line_of(lp, 'catchfire.X., two')}: the cost of abducible catchfire/1 is two, "
+            "not a number: a cost is an integer") in r.stdout
+    r = midca("run", "--domain", str(folder), "--cycles", "40", "--set", "fire_probability=0.9", cwd=tmp_path)
+    assert r.returncode == 1 and "Traceback" not in r.stderr
+    assert r.stderr.strip().endswith("the cost of an abducible is an integer"), r.stderr
+
+
 def test_bad_state_atoms_are_refused_with_the_known_predicates(blocksworld):
     with pytest.raises(KbError) as e:
         blocksworld.set_state(["ontable(a)", "ontabel(b)", "on(a,X)", "on(a,"])

@@ -33,7 +33,7 @@
 :- use_module(library(yall)).
 :- use_module(midca_pl(source), [collect_findings/2, note/5, source/5]).
 :- use_module(midca_pl(state), [kb_set_state/3]).
-:- use_module(midca_pl(util), [term_text/2, text_term/2, message_text/2]).
+:- use_module(midca_pl(util), [term_text/2, text_term/2, message_text/2, rule_inferences/1]).
 
 /** <module> The agent's vocabulary: goals, evaluation and parameters, with defaults
 
@@ -45,21 +45,71 @@ predicate here and in kb/README.md ("Running your own domain as an agent").
 Goals and literals cross from Python as texts (`on(c,b)`, `not(free(x))`)
 and go back as texts.  The state is set first, so that a domain's rules see
 the state they are about.  An error raised inside a domain's own rule is
-rethrown as `error(midca_rule(Pred, Message), _)`, whose message names the
-clause, so that no raw Prolog error reaches a user.
+rethrown as `error(midca_rule(Pred, Place, Message), _)`, whose message
+names the rule and its file and line, so that no raw Prolog error reaches
+a user; so are an answer of the wrong kind and a rule that does not end
+(user/3, answer/4).
 */
 
+%   What a domain's rule did wrong, named with the rule and where it is.
 :- multifile prolog:message//1.
-prolog:message(error(midca_rule(Pred, Text), _)) -->
-    [ '~w raised an error: ~w'-[Pred, Text] ].
+prolog:message(error(midca_rule(PI, Place, Text), _)) -->
+    [ '~w~w raised an error: ~w'-[PI, Place, Text] ].
+prolog:message(error(midca_endless(PI, Place, Max), _)) -->
+    [ '~w~w did not answer within ~D inferences (a rule that never ends?)'-[PI, Place, Max] ].
+prolog:message(error(midca_answer(PI, Place, Value, Type), _)) -->
+    { answer_text(Value, Text), expected(Type, Expected) },
+    [ '~w~w answered ~w where ~w was expected'-[PI, Place, Text, Expected] ].
 
-%   user(+Module, +PI, :Goal): call a domain's rule Goal; errors become midca_rule/2.
+%   user(+Module, +PI, :Goal): call a domain's rule Goal, bounded by
+%   rule_inferences/1; an error becomes midca_rule/3, a rule that does not
+%   end midca_endless/3, both naming the rule and where it is.
 user(M, PI, Goal) :-
-    catch(M:Goal, E, rule_error(PI, E)).
+    rule_inferences(Max),
+    catch(call_with_inference_limit(M:Goal, Max, R), E, rule_error(M, PI, E)),
+    (   R == inference_limit_exceeded
+    ->  rule_place(M, PI, Place),
+        throw(error(midca_endless(PI, Place, Max), _))
+    ;   true
+    ).
 
-rule_error(PI, E) :-
-    message_text(E, Text),
-    throw(error(midca_rule(PI, Text), _)).
+rule_error(M, PI, E) :-
+    (   E = error(midca_endless(_, _, _), _)
+    ->  throw(E)
+    ;   message_text(E, Text),
+        rule_place(M, PI, Place),
+        throw(error(midca_rule(PI, Place, Text), _))
+    ).
+
+%   answer(+M, +PI, +Value, +Type): Value, a domain's rule's answer, is of
+%   Type (library(error)'s types), else an error names the rule.
+answer(M, PI, Value, Type) :-
+    (   is_of_type(Type, Value)
+    ->  true
+    ;   rule_place(M, PI, Place),
+        throw(error(midca_answer(PI, Place, Value, Type), _))
+    ).
+
+%   rule_place(+M, +PI, -Place): " at File:Line" of the rule's first clause, or "".
+rule_place(M, Name/Arity, Place) :-
+    functor(H, Name, Arity),
+    (   source(M, C, File, Line, _), ( C = (H :- _) ; C = H ), !
+    ->  format(string(Place), " at ~w:~w", [File, Line])
+    ;   Place = ""
+    ).
+
+answer_text(Value, Text) :-
+    format(string(Text0), "~W", [Value, [quoted(true), max_depth(8)]]),
+    (   string_length(Text0, L), L > 200
+    ->  sub_string(Text0, 0, 200, _, Head), string_concat(Head, "...", Text)
+    ;   Text = Text0
+    ).
+
+expected(list(callable), "a list of literals") :- !.
+expected(between(L, H), Text) :- !, format(string(Text), "a number from ~w to ~w", [L, H]).
+expected(integer, "an integer") :- !.
+expected(number, "a number") :- !.
+expected(Type, Text) :- format(string(Text), "~w", [Type]).
 
 defines(M, Name/Arity) :-
     current_predicate(M:Name/Arity).
@@ -89,7 +139,7 @@ agent_schedule(M, Goals, Repeats) :-
     (   defines(M, scheduled_goal/2)
     ->  findall(N-G, user(M, scheduled_goal/2, scheduled_goal(N, G)), Pairs0),
         keysort(Pairs0, Pairs),
-        pairs_values_checked(Pairs, Goals0),
+        pairs_values_checked(M, Pairs, Goals0),
         maplist(texts, Goals0, Goals)
     ;   Goals = []
     ),
@@ -97,10 +147,10 @@ agent_schedule(M, Goals, Repeats) :-
     ;   Repeats = false
     ).
 
-pairs_values_checked([], []).
-pairs_values_checked([_-G|Ps], [G|Gs]) :-
-    must_be(list, G),
-    pairs_values_checked(Ps, Gs).
+pairs_values_checked(_, [], []).
+pairs_values_checked(M, [_-G|Ps], [G|Gs]) :-
+    answer(M, scheduled_goal/2, G, list(callable)),
+    pairs_values_checked(M, Ps, Gs).
 
 %!  agent_exogenous(+Module, +State, +Cycle, -Goals) is det.
 %
@@ -111,7 +161,7 @@ agent_exogenous(M, State, Cycle, Goals) :-
     (   defines(M, exogenous_goal/2)
     ->  kb_set_state(M, State, _),
         findall(Texts, ( user(M, exogenous_goal/2, exogenous_goal(Cycle, G)),
-                         must_be(list, G), texts(G, Texts) ), Goals0),
+                         answer(M, exogenous_goal/2, G, list(callable)), texts(G, Texts) ), Goals0),
         list_to_set(Goals0, Goals)
     ;   Goals = []
     ).
@@ -145,7 +195,7 @@ goal_function(M, State, Goal, Name, Type, Default, Value) :-
     (   defines(M, Name/2)
     ->  kb_set_state(M, State, _),
         goal_terms(Goal, G),
-        (   user(M, Name/2, Head) -> must_be(Type, V), Value = V ; Value = Default )
+        (   user(M, Name/2, Head) -> answer(M, Name/2, V, Type), Value = V ; Value = Default )
     ;   Value = Default
     ).
 
@@ -160,7 +210,7 @@ agent_weaker(M, State, Goal, Weaker) :-
     goal_terms(Goal, G),
     user(M, weaker_goal/2, weaker_goal(G, W)),
     !,
-    must_be(list, W),
+    answer(M, weaker_goal/2, W, list(callable)),
     texts(W, Weaker).
 
 %!  agent_strategies(+Module, -Strategies, -Default) is det.
@@ -212,7 +262,9 @@ agent_achieved_effects(M, State, Goal, Deletes, Adds) :-
     ->  kb_set_state(M, State, _),
         goal_terms(Goal, G),
         (   user(M, achieved_effects/3, achieved_effects(G, D, A))
-        ->  must_be(list, D), must_be(list, A), texts(D, Deletes), texts(A, Adds)
+        ->  answer(M, achieved_effects/3, D, list(callable)),
+            answer(M, achieved_effects/3, A, list(callable)),
+            texts(D, Deletes), texts(A, Adds)
         ;   Deletes = [], Adds = []
         )
     ;   Deletes = [], Adds = []
@@ -325,7 +377,8 @@ agent_chances(M, State, Cycle, Chances) :-
     (   defines(M, chance/3)
     ->  kb_set_state(M, State, _),
         findall(P-Texts, ( user(M, chance/3, chance(Cycle, P, Es)),
-                           must_be(number, P), must_be(list, Es), texts(Es, Texts) ), Chances)
+                           answer(M, chance/3, P, between(0.0, 1.0)),
+                           answer(M, chance/3, Es, list(callable)), texts(Es, Texts) ), Chances)
     ;   Chances = []
     ).
 

@@ -50,6 +50,16 @@ compile_operators(M) :-
     forall(( source(M, C, File, Line, _), vocabulary_misuse(C, Msg) ),
            note(error, File, Line, "~w", [Msg])).
 
+%   vocabulary_misuse(+Clause, -Message): Clause uses midca's vocabulary
+%   wrongly: with the wrong number of arguments, or an operator, event or
+%   method written as a rule (they are read as data, never run).
+vocabulary_misuse((H :- _), Msg) :-
+    functor(H, N, A),
+    memberchk(N/A, [operator/4, event/4, method/3, method/4]),
+    !,
+    format(string(Msg), "~w/~w is written as a rule: operators, events and methods are facts, read as data (put what one needs in its preconditions)",
+           [N, A]).
+
 vocabulary_misuse(C, Msg) :-
     clause_head(C, H),
     functor(H, N, A),
@@ -97,6 +107,8 @@ compile_action(M, Kind, C, File, Line, Vs) :-
     action_clause(C, Kind, H, Pre, Del, Add),
     (   malformed_action(H, Pre, Del, Add, Why)
     ->  note(error, File, Line, "malformed ~w ~w: ~w", [Kind, H, Why])
+    ;   \+ forall(member(L, Pre), callable(L))
+    ->  true                                    % not a goal: the linter says so
     ;   list_goal(Pre, Body),
         compiled(Kind, Name),
         Compiled =.. [Name, H, Del, Add],
@@ -149,7 +161,9 @@ compile_methods(M) :-
                 method_clause(C, T, Name0, Pre, Subs),
                 (   malformed_method(T, Pre, Subs, Why)
                 ->  note(error, File, Line, "malformed method for ~w: ~w", [T, Why]), fail
-                ;   true
+                ;   forall(member(L, Pre), callable(L))
+                ->  true
+                ;   fail                                % not a goal: the linter says so
                 ),
                 functor(T, F, A),
                 ( Name0 == '$unnamed' -> Key = F/A-(File:Line) ; Key = F/A-Name0 )

@@ -15,7 +15,7 @@
 :- use_module(midca_pl(compile), [domain_action/6]).
 :- use_module(midca_pl(state), [kb_set_state/3, kb_state/2, apply_effects/3, fluent/2]).
 :- use_module(midca_pl(store), [with_store/4, store_apply/2]).
-:- use_module(midca_pl(util), [term_text/2, text_term/2, pi_list/2, message_text/2,
+:- use_module(midca_pl(util), [term_text/2, text_term/2, pi_list/2, message_text/2, rule_inferences/1,
                                 with_lean_stacks/1, release_stacks/0]).
 :- set_prolog_flag(optimise, true).      % arithmetic compiled inline (this file only)
 
@@ -136,7 +136,7 @@ apply_terms([], _, M-_, _, _{ok:true, state:Final}) :-
     state_text(M, Final).
 apply_terms([A|As], I, At, Lines, Result) :-
     At = M-_,
-    (   catch(M:'$op'(A, Del, Add), _, fail)
+    (   holds(M, '$op'(A, Del, Add), preconditions(A))
     ->  effect(At, Del, Add),
         I1 is I + 1,
         apply_terms(As, I1, At, Lines, Result)
@@ -149,7 +149,7 @@ apply_texts([], _, M-_, _{ok:true, state:Final}) :-
     state_text(M, Final).
 apply_texts([Text|As], I, At, Result) :-
     At = M-_,
-    (   readable(Text, A), ground(A), catch(M:'$op'(A, Del, Add), _, fail)
+    (   readable(Text, A), ground(A), holds(M, '$op'(A, Del, Add), preconditions(A))
     ->  effect(At, Del, Add),
         I1 is I + 1,
         apply_texts(As, I1, At, Result)
@@ -213,10 +213,34 @@ inapplicable(M, A, Why) :-
     ).
 
 first_failing(M, [L|Ls], Failing) :-
-    (   catch(M:L, _, fail)
+    (   holds(M, L, L)
     ->  first_failing(M, Ls, Failing)
     ;   Failing = L
     ).
+
+%   holds(+M, :Goal, +About): Goal (a literal, or an operator's or event's
+%   preconditions) holds in M; a domain's rule that raises an error makes
+%   it not hold, one that does not end within rule_inferences/1 raises
+%   midca_endless_goal/2, which names About.
+holds(M, Goal, About) :-
+    rule_inferences(Max),
+    catch(call_with_inference_limit(M:Goal, Max, R), E, endless_or_fail(E)),
+    (   R == inference_limit_exceeded
+    ->  (   About = preconditions(A)
+        ->  term_text(A, T), format(string(Text), "the preconditions of ~w", [T])
+        ;   term_text(About, Text)
+        ),
+        throw(error(midca_endless_goal(Text, Max), _))
+    ;   true
+    ).
+
+endless_or_fail(E) :-
+    E = error(midca_endless_goal(_, _), _),
+    throw(E).
+
+:- multifile prolog:message//1.
+prolog:message(error(midca_endless_goal(What, Max), _)) -->
+    [ 'the rules asked whether ~w hold did not answer within ~D inferences (a rule that never ends?)'-[What, Max] ].
 
 %!  kb_apply_event(+Module, +State, +Event, -Result) is det.
 %
@@ -224,7 +248,7 @@ first_failing(M, [L|Ls], Failing) :-
 
 kb_apply_event(M, State, Text, Result) :-
     kb_set_state(M, State, _),
-    (   readable(Text, E), ground(E), catch(M:'$event'(E, Del, Add), _, fail)
+    (   readable(Text, E), ground(E), holds(M, '$event'(E, Del, Add), preconditions(E))
     ->  apply_effects(M, Del, Add),
         kb_state(M, Final),
         Result = _{ok:true, state:Final}
@@ -268,7 +292,7 @@ unmet(M, Goal, Unmet) :-
 
 foldl_unmet([], [], _, []).
 foldl_unmet([Text|Ts], [G|Gs], M, Unmet) :-
-    (   \+ catch(M:G, _, fail)
+    (   \+ holds(M, G, G)
     ->  Unmet = [Text|Unmet1]
     ;   Unmet = Unmet1
     ),
@@ -276,7 +300,7 @@ foldl_unmet([Text|Ts], [G|Gs], M, Unmet) :-
 
 fails(M, Text) :-
     readable(Text, G),
-    \+ catch(M:G, _, fail).
+    \+ holds(M, G, G).
 
 %!  kb_ask(+Module, +State, +Query, +Max, -Answers) is det.
 %
