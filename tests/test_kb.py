@@ -211,3 +211,33 @@ def test_a_domain_file_runs_no_code_and_may_not_reach_outside_unless_trusted(tmp
     r = midca("--trust", "check", "evil", cwd=tmp_path)
     assert (tmp_path / "ran.txt").read_text() == "ran\n"                 # the user said so
     assert r.returncode == 0, r.stdout
+
+
+DEEP = "f(" * 20000 + "x" + ")" * 20000          # deeper than the C stack can read
+
+
+@pytest.mark.parametrize("where", ["domain", "problem", "observation"])
+def test_a_term_nested_too_deep_is_an_error_at_its_line_not_a_crash(domain_copy, tmp_path, where):
+    """SWI-Prolog reads such a term by recursion in C; started by janus alone it would
+    overflow the C stack and kill the process (exit 139, no word)."""
+    folder = domain_copy("blocksworld")
+    problem = folder / "problems" / "sussman.pl"
+    if where == "domain":
+        with (folder / "domain.pl").open("a") as f:
+            f.write(f"\nprecious({DEEP}).\n")
+        r = midca("check", str(folder), cwd=tmp_path)
+        line = line_of(folder / "domain.pl", r"^precious")
+        place = f"blocksworld/domain.pl:{line}:"
+        out = r.stdout
+    elif where == "problem":
+        problem.write_text(f"init([handempty, {DEEP}]).\ngoal([]).\n")
+        r = midca("plan", str(folder), str(problem), cwd=tmp_path)
+        place, out = f"{problem}:1", r.stderr
+    else:
+        r = midca("explain", "arsonist", "--observe", DEEP, cwd=tmp_path)
+        place, out = "", r.stderr
+    assert r.returncode in (1, 2), (r.returncode, out[-300:])          # not 139, a segfault
+    assert "Traceback" not in r.stderr
+    assert "C-stack limit" in out or "too deep" in out, out[-300:]
+    assert place in out
+    assert all(len(line) < 1000 for line in r.stderr.splitlines())    # the term is not echoed whole

@@ -79,10 +79,10 @@ def _failed(verb: str, error: BaseException) -> int:
     try:
         raise error
     except KbError as e:               # its findings name the file and line
-        print(e, file=sys.stderr)
+        print(_clipped(str(e)), file=sys.stderr)
         return e.exit_code
     except MidcaError as e:
-        print(f"midca {verb}: {e}", file=sys.stderr)
+        print(_clipped(f"midca {verb}: {e}"), file=sys.stderr)
         return e.exit_code
     except PrologUnavailable as e:
         print(f"midca: {e}", file=sys.stderr)
@@ -93,6 +93,13 @@ def _failed(verb: str, error: BaseException) -> int:
     except Exception as e:             # a bug in midca: one line, the traceback on request
         if os.environ.get("MIDCA_DEBUG"):
             raise
-        print(f"midca {verb}: internal error: {e.__class__.__name__}: {e} "
-              "(set MIDCA_DEBUG=1 for the traceback)", file=sys.stderr)
+        print(_clipped(f"midca {verb}: internal error: {e.__class__.__name__}: {e}")
+              + " (set MIDCA_DEBUG=1 for the traceback)", file=sys.stderr)
         return 1
+
+
+def _clipped(text: str, most: int = 400) -> str:
+    """Each line at most `most` characters: an error that quotes a user's huge term (a
+    problem's state, a term nested thousands deep) shows its start and end."""
+    return "\n".join(line if len(line) <= most else f"{line[:most - 100]} [...] {line[-80:]}"
+                     for line in text.splitlines())

@@ -11,6 +11,7 @@ import ctypes
 import functools
 import os
 import sys
+import threading
 from importlib.resources import files
 from pathlib import Path
 
@@ -42,6 +43,29 @@ def _preload(home: Path) -> None:
         return
 
 
+def _start_with_signals() -> None:
+    """Start SWI-Prolog before janus does, with its signal handling on.
+
+    janus starts it with --no-signals, and then a term nested too deep for the C stack
+    (20,000 levels, in a domain file or an argument) crashes the process: SWI-Prolog
+    turns that overflow into an error only from its SIGSEGV handler.  janus's own start
+    afterwards finds Prolog running and goes on.  The handlers Python had (Ctrl-C,
+    SIGPIPE, SIGTERM, SIGHUP) are put back, so that only Prolog's own stay Prolog's."""
+    import importlib.util
+    import signal
+    spec = importlib.util.find_spec("janus_swi")
+    if spec is None or not spec.origin:
+        return
+    kept = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGPIPE, signal.SIGTERM, signal.SIGHUP)}
+    args = [b"swipl", b"-g", b"true", b"-p", f"library={Path(spec.origin).parent}".encode()]
+    argv = (ctypes.c_char_p * (len(args) + 1))(*args, None)
+    if not ctypes.CDLL(None).PL_initialise(len(args), argv):
+        raise PrologUnavailable("SWI-Prolog could not be started")
+    for sig, handler in kept.items():
+        if handler is not None and threading.current_thread() is threading.main_thread():
+            signal.signal(sig, handler)
+
+
 @functools.cache
 def janus():
     """The janus_swi module, with SWI-Prolog started and midca's Prolog libraries loaded."""
@@ -50,6 +74,7 @@ def janus():
         if not home.is_dir():
             raise PrologUnavailable(f"SWI-Prolog home {home} is missing; run scripts/setup.sh")
         _preload(home)
+        _start_with_signals()
     try:
         import janus_swi
     except ImportError as e:

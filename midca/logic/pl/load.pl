@@ -9,7 +9,7 @@
 :- use_module(midca_pl(compile), [compile_operators/1, compile_methods/1]).
 :- use_module(midca_pl(lint), [lint/1]).
 :- use_module(midca_pl(source),
-              [ collect_findings/2, note/5, note_read_error/2, add_source/5,
+              [ collect_findings/2, note/5, note_read_error/2, read_error_ends/4, add_source/5,
                 forget_sources/1, included_file/4, trust/1, trusted/1
               ]).
 :- use_module(midca_pl(state), [declare_state/1, forget_state_text/1]).
@@ -110,7 +110,7 @@ read_terms(S, M, File, Seen) :-
     repeat,
       catch(read_term(S, T, [term_position(P), variable_names(Vs),
                              module(M), syntax_errors(error)]),
-            E, (note_read_error(File, E), T = '$skip')),
+            E, read_error_ends(File, S, E, T)),
       (   T == end_of_file
       ->  !
       ;   T == '$skip'

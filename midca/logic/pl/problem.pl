@@ -6,7 +6,7 @@
 :- use_module(library(yall)).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [append/3, member/2]).
-:- use_module(midca_pl(source), [collect_findings/2, note/5, note_read_error/2, included_file/4]).
+:- use_module(midca_pl(source), [collect_findings/2, note/5, note_read_error/2, read_error_ends/4, included_file/4]).
 :- use_module(midca_pl(util), [term_text/2, release_stacks/0]).
 
 /** <module> Problem files: reading them, and writing the ones a generator draws
@@ -60,7 +60,7 @@ read_problem(S, File, Terms) :-
 problem_term(S, File, Key, Texts) :-
     repeat,
       catch(read_term(S, T, [term_position(P), syntax_errors(error)]),
-            E, (note_read_error(File, E), T = '$skip')),
+            E, read_error_ends(File, S, E, T)),
       (   T == end_of_file
       ->  !, fail
       ;   T == '$skip'

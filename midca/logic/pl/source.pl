@@ -3,6 +3,7 @@
             collect_findings/2,                 % :Goal, -Findings
             note/5,                             % +Severity, +File, +Line, +Format, +Args
             note_read_error/2,                  % +File, +Error
+            read_error_ends/4,                  % +File, +Stream, +Error, -Term
                                                 % The source store
             add_source/5,                       % +Module, +Term, +File, +Line, +VarNames
             source/5,                           % ?Module, ?Term, ?File, ?Line, ?VarNames
@@ -80,6 +81,30 @@ note_read_error(File, error(syntax_error(What), Context)) :-
 note_read_error(File, E) :-
     message_text(E, Text),
     note(error, File, 0, "~w", [Text]).
+
+%!  read_error_ends(+File, +Stream, +Error, -Term) is det.
+%
+%   Note Error, raised reading a term of File from Stream: after a syntax
+%   error reading goes on with the next term (Term is '$skip'); after any
+%   other (a term nested too deep for the C stack, no memory) the rest of
+%   the file cannot be trusted, so Term is end_of_file, and the finding is
+%   at the line where the term began.
+
+read_error_ends(File, _, E, '$skip') :-
+    E = error(syntax_error(_), _),
+    !,
+    note_read_error(File, E).
+read_error_ends(File, S, E, end_of_file) :-
+    (   E = error(resource_error(c_stack), _)
+    ->  Text = "a term nested too deep to read (the C stack's limit); reading stops here"
+    ;   message_text(E, Text0),
+        format(string(Text), "~w; reading stops here", [Text0])
+    ),
+    (   catch(stream_property(S, position(P)), _, fail), stream_position_data(line_count, P, Line)
+    ->  true
+    ;   Line = 0
+    ),
+    note(error, File, Line, "~w", [Text]).
 
                  /*******************************
                  *         SOURCE STORE         *
