@@ -232,7 +232,7 @@ def test_a_term_nested_too_deep_is_an_error_at_its_line_not_a_crash(domain_copy,
     elif where == "problem":
         problem.write_text(f"init([handempty, {DEEP}]).\ngoal([]).\n")
         r = midca("plan", str(folder), str(problem), cwd=tmp_path)
-        place, out = f"{problem}:1", r.stderr
+        place, out = "blocksworld/problems/sussman.pl:1:", r.stderr
     else:
         r = midca("explain", "arsonist", "--observe", DEEP, cwd=tmp_path)
         place, out = "", r.stderr

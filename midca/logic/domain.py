@@ -252,12 +252,12 @@ class Domain:
             bad_goal = prolog.once("kb_set_goal(M, G, E)", M=self.module, G=literals)["E"]
         bad += bad_goal
         if bad:
-            raise KbError([Finding("", 0, f"bad atom {text}: {why}") for text, why in bad])
+            raise KbError([Finding("", 0, f"bad atom {_short(text)}: {why}") for text, why in bad])
 
     def bad_literals(self, literals: Iterable[str]) -> list[str]:
         """One line for each literal (atom or not(Atom)) that is no ground atom of a declared predicate."""
         bad = prolog.once("kb_check_atoms(M, Ls, E)", M=self.module, Ls=list(literals))["E"]
-        return [f"bad atom {text}: {why}" for text, why in bad]
+        return [f"bad atom {_short(text)}: {why}" for text, why in bad]
 
     def state(self) -> State:
         """The module's current state (what the last query over a state left in it)."""
@@ -325,6 +325,11 @@ class Transition:
 
 
 Discrepancy = tuple  # (cycle or None, expected literals, observed literals)
+
+
+def _short(text: str, most: int = 120) -> str:
+    """A user's text quoted in a message: a huge one by its start and end."""
+    return text if len(text) <= most else f"{text[:most - 40]}[...]{text[-30:]}"
 
 
 @dataclass(frozen=True)
