@@ -6,7 +6,7 @@ import pytest
 from midca.logic.domain import Domain, Problem, KbError, domains_root
 from midca.planners import validate
 
-from conftest import edit, line_of, midca
+from conftest import ROOT, edit, line_of, midca
 
 
 def test_two_domains_load_side_by_side(blocksworld, arsonist):
@@ -241,3 +241,27 @@ def test_a_term_nested_too_deep_is_an_error_at_its_line_not_a_crash(domain_copy,
     assert "C-stack limit" in out or "too deep" in out, out[-300:]
     assert place in out
     assert all(len(line) < 1000 for line in r.stderr.splitlines())    # the term is not echoed whole
+
+
+def test_a_domain_or_problem_includes_only_from_its_own_folder_or_kb_unless_trusted(domain_copy, tmp_path):
+    outside = tmp_path / "elsewhere.pl"
+    outside.write_text("predicate(secret(block)).\n")
+    folder = domain_copy("blocksworld")
+    with (folder / "domain.pl").open("a") as f:
+        f.write(f"\n:- include('{outside}').\n:- include(kb('domains/blocksworld/generate')).\n")
+    r = midca("check", str(folder), cwd=tmp_path)
+    line = line_of(folder / "domain.pl", "elsewhere")
+    assert r.returncode == 1
+    assert r.stdout.splitlines()[0] == (
+        f"blocksworld/domain.pl:{line}: include: {outside} is outside the folders a file may include "
+        f"from ({ROOT / 'kb'}, {folder}); run `midca --trust ...` if you trust the author")
+    assert len(r.stdout.splitlines()) == 1                   # kb(...) may be included
+    r = midca("--trust", "check", str(folder), cwd=tmp_path)
+    assert "outside" not in r.stdout
+    edit(folder / "domain.pl", (f":- include('{outside}').", ""))
+    problem = folder / "problems" / "p.pl"
+    problem.write_text(f":- include('{outside}').\n:- include(p).\ninit([handempty]).\ngoal([]).\n")
+    r = midca("plan", str(folder), str(problem), cwd=tmp_path)
+    assert r.returncode == 1
+    assert f"p.pl:1: include: {outside} is outside the folders" in r.stderr
+    assert f"p.pl:2: include: {problem} includes itself (through {problem})" in r.stderr

@@ -10,7 +10,7 @@
 :- use_module(midca_pl(lint), [lint/1]).
 :- use_module(midca_pl(source),
               [ collect_findings/2, note/5, note_read_error/2, read_error_ends/4, add_source/5,
-                forget_sources/1, included_file/4, trust/1, trusted/1
+                forget_sources/1, included_file/4, with_include_roots/2, trust/1, trusted/1
               ]).
 :- use_module(midca_pl(state), [declare_state/1, forget_state_text/1]).
 :- use_module(midca_pl(util), [message_text/2]).
@@ -60,7 +60,12 @@ kb_load(Name, Files, Options, M, Findings) :-
     collect_findings(load_domain(M, Files), Findings).
 
 load_domain(M, Files) :-
-    forall(member(F, Files), load_file(M, F, [])),
+    (   trusted(M)
+    ->  Roots = any
+    ;   findall(D, ( member(F, Files), file_directory_name(F, D) ), Ds),
+        sort(Ds, Roots)
+    ),
+    with_include_roots(Roots, forall(member(F, Files), load_file(M, F, []))),
     declare_state(M),
     compile_operators(M),
     compile_methods(M),

@@ -6,7 +6,8 @@
 :- use_module(library(yall)).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [append/3, member/2]).
-:- use_module(midca_pl(source), [collect_findings/2, note/5, note_read_error/2, read_error_ends/4, included_file/4]).
+:- use_module(midca_pl(source), [collect_findings/2, note/5, note_read_error/2, read_error_ends/4, included_file/4,
+                                         with_include_roots/2]).
 :- use_module(midca_pl(util), [term_text/2, release_stacks/0]).
 
 /** <module> Problem files: reading them, and writing the ones a generator draws
@@ -37,7 +38,11 @@ goal([on(a, b)]).
 
 kb_read_problem(File, _{init:Init, goal:Goal, tasks:Tasks, history:History,
                          has_init:HasInit, findings:Findings}) :-
-    collect_findings(read_problem_file(File, Terms), Findings),
+    (   getenv('MIDCA_TRUST', '1')                     % midca --trust
+    ->  Roots = any
+    ;   file_directory_name(File, Dir), Roots = [Dir]
+    ),
+    collect_findings(with_include_roots(Roots, read_problem_file(File, Terms)), Findings),
     problem_part(init, Terms, Init),
     problem_part(goal, Terms, Goal),
     problem_part(tasks, Terms, Tasks),
@@ -47,17 +52,17 @@ kb_read_problem(File, _{init:Init, goal:Goal, tasks:Tasks, history:History,
 
 read_problem_file(File, Terms) :-
     (   exists_file(File)
-    ->  setup_call_cleanup(open(File, read, S), read_problem(S, File, Terms), close(S))
+    ->  setup_call_cleanup(open(File, read, S), read_problem(S, File, [File], Terms), close(S))
     ;   note(error, File, 0, "no such file", []),
         Terms = []
     ).
 
 %   read_problem(+Stream, +File, -Terms): Key-Texts for each fact, in order.
 
-read_problem(S, File, Terms) :-
-    findall(Key-Texts, problem_term(S, File, Key, Texts), Terms).
+read_problem(S, File, Seen, Terms) :-
+    findall(Key-Texts, problem_term(S, File, Seen, Key, Texts), Terms).
 
-problem_term(S, File, Key, Texts) :-
+problem_term(S, File, Seen, Key, Texts) :-
     repeat,
       catch(read_term(S, T, [term_position(P), syntax_errors(error)]),
             E, read_error_ends(File, S, E, T)),
@@ -67,17 +72,22 @@ problem_term(S, File, Key, Texts) :-
       ->  fail
       ;   T = (:- include(Spec))
       ->  stream_position_data(line_count, P, Line),
-          problem_include(Spec, File, Line, Key, Texts)
+          problem_include(Spec, File, Line, Seen, Key, Texts)
       ;   stream_position_data(line_count, P, Line),
           problem_fact(T, File, Line, Key, Texts)
       ).
 
-%   problem_include(+Spec, +File, +Line, -Key, -Texts): the facts of an
+%   problem_include(+Spec, +File, +Line, +Seen, -Key, -Texts): the facts of an
 %   included problem file, on backtracking.
 
-problem_include(Spec, File, Line, Key, Texts) :-
+problem_include(Spec, File, Line, Seen, Key, Texts) :-
     included_file(Spec, File, Line, Inc),
-    setup_call_cleanup(open(Inc, read, S), read_problem(S, Inc, Terms), close(S)),
+    (   memberchk(Inc, Seen)
+    ->  note(error, File, Line, "include: ~w includes itself (through ~w)", [Inc, File]),
+        fail
+    ;   true
+    ),
+    setup_call_cleanup(open(Inc, read, S), read_problem(S, Inc, [Inc|Seen], Terms), close(S)),
     member(Key-Texts, Terms).
 
 %   open_tasks(+Tasks): tasks whose variables (an HDDL network's parameters,

@@ -12,7 +12,8 @@
             trust/1,                            % +Module
             trusted/1,                          % +Module
                                                 % Included files
-            included_file/4                     % +Spec, +File, +Line, -Path
+            included_file/4,                    % +Spec, +File, +Line, -Path
+            with_include_roots/2                % +Folders, :Goal
           ]).
 :- use_module(midca_pl(util), [message_text/2]).
 
@@ -162,19 +163,50 @@ trusted(M) :-
 %   Path is the absolute path of the file that `:- include(Spec)` at
 %   File:Line names: a plain name is relative to File's folder, and kb(Rel)
 %   relative to midca's own kb/ folder (the file search path midca_kb, set
-%   by midca.prolog); `.pl` is added to a name without an extension.  When
-%   Spec is neither, or names no file, an error is noted and it fails.
+%   by midca.prolog); `.pl` is added to a name without an extension.  While
+%   with_include_roots/2 runs, Path must lie (its links followed) under one
+%   of its folders or midca's kb/: a shared domain or problem reads no file
+%   elsewhere on the machine.  When Spec is neither, names no file, or lies
+%   outside, an error is noted and it fails.
 
 included_file(Spec, File, Line, Path) :-
     (   include_file(Spec, File, Path0)
-    ->  (   exists_file(Path0)
-        ->  Path = Path0
-        ;   note(error, File, Line, "include: no such file ~w", [Path0]),
+    ->  (   \+ exists_file(Path0)
+        ->  note(error, File, Line, "include: no such file ~w", [Path0]),
             fail
+        ;   outside_roots(Path0, Roots)
+        ->  atomic_list_concat(Roots, ', ', Folders),
+            note(error, File, Line, "include: ~w is outside the folders a file may include from (~w); run `midca --trust ...` if you trust the author", [Path0, Folders]),
+            fail
+        ;   Path = Path0
         )
     ;   note(error, File, Line, "include/1 takes a file name relative to the including file, or kb(Path), not ~q", [Spec]),
         fail
     ).
+
+:- thread_local include_root_/1.        % Folder
+
+:- meta_predicate with_include_roots(+, 0).
+
+%!  with_include_roots(+Folders, :Goal) is semidet.
+%
+%   Run Goal once, with includes confined to Folders (absolute) and midca's
+%   kb/ folder; Folders = any leaves them free (a trusted author's files).
+
+with_include_roots(any, Goal) :-
+    !,
+    setup_call_cleanup(retractall(include_root_(_)), once(Goal), retractall(include_root_(_))).
+with_include_roots(Folders, Goal) :-
+    absolute_file_name(midca_kb('.'), Kb, [file_type(directory), solutions(first)]),
+    setup_call_cleanup(forall(member(F, [Kb|Folders]), assertz(include_root_(F))),
+                       once(Goal),
+                       retractall(include_root_(_))).
+
+outside_roots(Path0, Roots) :-
+    findall(R, include_root_(R), Roots),
+    Roots \== [],
+    ( read_link(Path0, _, Path) -> true ; Path = Path0 ),
+    \+ ( member(R, Roots), atom_concat(R, Rest, Path), sub_atom(Rest, 0, 1, _, '/') ).
 
 include_file(kb(Rel), _, Path) :-
     !,
