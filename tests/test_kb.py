@@ -265,3 +265,18 @@ def test_a_domain_or_problem_includes_only_from_its_own_folder_or_kb_unless_trus
     assert r.returncode == 1
     assert f"p.pl:1: include: {outside} is outside the folders" in r.stderr
     assert f"p.pl:2: include: {problem} includes itself (through {problem})" in r.stderr
+
+
+def test_a_problem_without_its_type_facts_is_refused_naming_the_objects(tmp_path):
+    """Planned for without block/1 facts, a blocks-world problem would get a plan that
+    checking it refuses ("stack(b7,b5) is not applicable"); the objects are named instead."""
+    problem = tmp_path / "untyped.pl"
+    problem.write_text("init([ontable(a), on(b, a), clear(b), handempty]).\ngoal([on(a, b)]).\n")
+    r = midca("plan", "blocksworld", str(problem), cwd=tmp_path)
+    assert r.returncode == 1
+    assert r.stderr.strip() == ("untyped.pl: objects without their type facts in init/1: "
+                                "a (on(b,a)) has no type fact, such as block(a); "
+                                "b (on(b,a)) has no type fact, such as block(b)")
+    problem.write_text("init([block(a), block(b), ontable(a), on(b, a), clear(b), handempty]).\n"
+                       "goal([on(a, b)]).\n")
+    assert midca("plan", "blocksworld", str(problem), cwd=tmp_path).returncode == 0

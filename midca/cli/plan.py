@@ -52,7 +52,9 @@ def open_problem(domain_arg: str, problem_arg: str):
         domain, problem, names = lang.load(domain_path, problem_arg)
         return domain, problem, names, "pddl" if domain_path.suffix.lower() == ".pddl" else "hddl"
     domain = Domain.load(domain_arg)
-    return domain, Problem.load(problem_arg), SAME, "midca"
+    problem = Problem.load(problem_arg)
+    domain.check_types(problem)
+    return domain, problem, SAME, "midca"
 
 
 def run(args: argparse.Namespace) -> int:

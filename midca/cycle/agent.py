@@ -94,6 +94,7 @@ class Agent:
         d = Domain.load(domain)
         try:
             start = Problem.load(start_problem(resolve_domain(domain), problem))
+            d.check_types(start)
             agent = cls(d, SimWorld(d, start.init, seed), strategy, meta, planner, trace_out,
                         settings=settings or {}, goal=task_goal(start.tasks, start.goal))
         except Exception:

@@ -254,6 +254,16 @@ class Domain:
         if bad:
             raise KbError([Finding("", 0, f"bad atom {_short(text)}: {why}") for text, why in bad])
 
+    def check_types(self, problem: "Problem") -> None:
+        """A problem's objects have the type facts its atoms need (`block(b7)` for
+        `on(b7,b5)`), else a KbError names them: planned for without them, the problem
+        would get a plan that checking it then refuses."""
+        self.set_state(problem.init)               # remembered: planning it costs nothing more
+        missing = prolog.once("kb_untyped(M, X)", M=self.module)["X"]
+        if missing:
+            raise KbError([Finding(str(problem.file), 0, "objects without their type facts in init/1: "
+                                   + "; ".join(missing))])
+
     def bad_literals(self, literals: Iterable[str]) -> list[str]:
         """One line for each literal (atom or not(Atom)) that is no ground atom of a declared predicate."""
         bad = prolog.once("kb_check_atoms(M, Ls, E)", M=self.module, Ls=list(literals))["E"]

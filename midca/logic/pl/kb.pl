@@ -12,6 +12,7 @@
             [ kb_set_state/3,                   % +Module, +Atoms, -Errors
               kb_set_state/4,                   % +Module, +Text, +Count, -Errors
               kb_check_atoms/3,                 % +Module, +Literals, -Errors
+              kb_untyped/2,                     % +Module, -Missing
               kb_state/2,                       % +Module, -Atoms
               kb_set_goal/3,                    % +Module, +Goal, -Errors
               kb_set_goal/4,                    % +Module, +Text, +Count, -Errors

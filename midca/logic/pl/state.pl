@@ -3,6 +3,7 @@
             fluent/2,                           % ?Module, ?Name/Arity
             declare_state/1,                    % +Module
             known_predicates/2,                 % +Module, -Text
+            kb_untyped/2,                       % +Module, -Missing
                                                 % The state and the goal
             kb_set_state/3,                     % +Module, +Atoms, -Errors
             kb_set_state/4,                     % +Module, +Text, +Count, -Errors
@@ -20,7 +21,7 @@
           ]).
 :- use_module(library(apply), [maplist/3, exclude/3]).
 :- use_module(library(error), [must_be/2]).
-:- use_module(library(lists), [member/2]).
+:- use_module(library(lists), [member/2, append/3]).
 :- use_module(midca_pl(util), [term_text/2, text_term/2, pi_list/2, message_text/2, release_stacks/0]).
 
 /** <module> A domain's state: the facts of its declared predicates
@@ -78,6 +79,51 @@ declare_state(M) :-
 known_predicates(M, Text) :-
     findall(PI, fluent(M, PI), PIs),
     pi_list(PIs, Text).
+
+%!  kb_untyped(+Module, -Missing) is det.
+%
+%   Missing lists the objects of Module's state that an atom uses where its
+%   predicate declares a type (`predicate(on(block, block))`) but that have
+%   no fact of any type in the state, one text each: `b7 (on(b7,b5)) has
+%   no type fact, such as block(b7)`; at most 5, then how many more.  A
+%   problem without its type facts would otherwise be planned for and then
+%   refused.  (Types are for the reader: an object of another type in a
+%   typed place is a domain's own business, as a pyramid on a block is.)
+
+kb_untyped(M, Missing) :-
+    findall(T, ( current_predicate(M:type/1), M:type(T), atom(T) ), Types0),
+    findall(T, ( current_predicate(M:type/2), M:type(T, _), atom(T) ), Types1),
+    append(Types0, Types1, Types2),
+    sort(Types2, Types),
+    findall(X-(T-F), ( typed_argument(M, N/A, I, T), functor(F, N, A), M:F, arg(I, F, X) ), Uses),
+    sort(1, @<, Uses, Objects),                 % each object once, with its first use
+    findall(Text, ( member(X-(T-F), Objects), \+ has_type(M, Types, X),
+                    term_text(F, FT), format(string(Text), "~w (~w) has no type fact, such as ~w(~w)", [X, FT, T, X]) ),
+            All),
+    length(All, Count),
+    (   Count > 5
+    ->  length(First, 5), append(First, _, All),
+        More is Count - 5,
+        format(string(Tail), "and ~D more", [More]),
+        append(First, [Tail], Missing)
+    ;   Missing = All
+    ).
+
+has_type(M, Types, X) :-
+    member(T, Types),
+    G =.. [T, X],
+    M:G,
+    !.
+
+typed_argument(M, N/A, I, T) :-
+    current_predicate(M:predicate/1),
+    M:predicate(P),
+    compound(P),
+    functor(P, N, A),
+    arg(I, P, T),
+    atom(T),
+    fluent(M, T/1),
+    T \== N.
 
                  /*******************************
                  *     THE STATE AND THE GOAL   *
