@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import pytest
 
+from midca.logic import prolog
 from midca.logic.domain import Domain, Problem, KbError, domains_root
 from midca.planners import validate
 
@@ -280,3 +281,19 @@ def test_a_problem_without_its_type_facts_is_refused_naming_the_objects(tmp_path
     problem.write_text("init([block(a), block(b), ontable(a), on(b, a), clear(b), handempty]).\n"
                        "goal([on(a, b)]).\n")
     assert midca("plan", "blocksworld", str(problem), cwd=tmp_path).returncode == 0
+
+
+def test_a_problem_too_big_for_the_stacks_is_an_error_not_a_crash(tmp_path):
+    """Here the stacks are made small; a 150 MB problem meets the default 1 GB the same way."""
+    problem = tmp_path / "big.pl"
+    atoms = ",\n".join(f"block(b{i}), ontable(b{i}), clear(b{i})" for i in range(20000))
+    problem.write_text(f"init([handempty,\n{atoms}]).\ngoal([on(b1, b2)]).\n")
+    limit = prolog.once("current_prolog_flag(stack_limit, L)")["L"]
+    prolog.once("set_prolog_flag(stack_limit, 8_000_000)")
+    try:
+        with pytest.raises(KbError) as e:
+            Problem.load(problem)
+    finally:
+        prolog.once("set_prolog_flag(stack_limit, L)", L=limit)
+    assert str(e.value) == f"{problem}: too big to read ({problem.stat().st_size / 1e6:.1f} MB) within " \
+                           "SWI-Prolog's stack limit (8 MB)"

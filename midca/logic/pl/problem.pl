@@ -52,12 +52,22 @@ kb_read_problem(File, _{init:Init, goal:Goal, tasks:Tasks, history:History,
 
 read_problem_file(File, Terms) :-
     (   exists_file(File)
-    ->  setup_call_cleanup(open(File, read, S), read_problem(S, File, [File], Terms), close(S))
+    ->  catch(setup_call_cleanup(open(File, read, S), read_problem(S, File, [File], Terms), close(S)),
+              error(resource_error(_), _),
+              too_big(File, Terms))
     ;   note(error, File, 0, "no such file", []),
         Terms = []
     ).
 
 %   read_problem(+Stream, +File, -Terms): Key-Texts for each fact, in order.
+
+%   too_big(+File, -Terms): File could not be read within the stacks.
+too_big(File, []) :-
+    size_file(File, Bytes),
+    MB is Bytes / 1_000_000,
+    current_prolog_flag(stack_limit, Limit),
+    LimitMB is Limit // 1_000_000,
+    note(error, File, 0, "too big to read (~1f MB) within SWI-Prolog's stack limit (~D MB)", [MB, LimitMB]).
 
 read_problem(S, File, Seen, Terms) :-
     findall(Key-Texts, problem_term(S, File, Seen, Key, Texts), Terms).
