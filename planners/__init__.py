@@ -10,8 +10,11 @@ Two planners read the same operators of a domain:
   cost alike) (planners/asp.py).
 
 Every planner returns an `Impasse` with a reason rather than hang or raise
-on a problem it cannot solve within its `Limits`.  `validate` applies a plan
-with the operators (γ) and checks that the goal holds.
+on a problem it cannot solve within its `Limits`, which hold for the whole
+call: reading the state, grounding, the analysis, the search and the
+domain's axioms (an axiom that never ends stops at the deadline, and the
+impasse names it), within the memory limit.  `validate` applies a plan
+with the operators (γ) and checks that the goal holds, within a time limit.
 """
 from __future__ import annotations
 
@@ -19,19 +22,35 @@ import time
 from dataclasses import dataclass, field
 from typing import Iterable
 
+from midca import limits as guard
 from midca.logic.domain import Domain, Transition
 from midca.errors import UnknownPlanner
+from midca.limits import LimitReached
 
 PLANNERS = ("htn", "asp")
 
 
 @dataclass(frozen=True)
 class Limits:
-    """How far a planner may go before it gives up with an impasse."""
+    """How far a planner may go before it gives up with an impasse.  Values out of range
+    (not above 0, not finite, not whole where they count) are a `UsageError`."""
     max_seconds: float = 60.0
     max_nodes: int = 2_000_000      # HTN search nodes
     max_horizon: int = 40           # ASP plan length
     max_stack_gb: float = 1.0       # the HTN search's Prolog stacks
+    max_memory_gb: float | None = 4.0   # what the process may grow by while planning (None: no limit)
+
+    def __post_init__(self) -> None:
+        guard.check_seconds("max_seconds", self.max_seconds)
+        guard.check_count("max_nodes", self.max_nodes)
+        guard.check_count("max_horizon", self.max_horizon, least=0)
+        guard.check_gigabytes("max_stack_gb", self.max_stack_gb, least=MIN_STACK_GB)
+        if self.max_memory_gb is not None:
+            guard.check_gigabytes("max_memory_gb", self.max_memory_gb, least=MIN_MEMORY_GB)
+
+
+MIN_STACK_GB = 0.001                # 1 MB: less and Prolog cannot start a search
+MIN_MEMORY_GB = 0.1                 # less and a thread or a library cannot start
 
 
 @dataclass(frozen=True)
@@ -89,14 +108,23 @@ def plan(domain: Domain, state: Iterable[str], goal_or_tasks: Iterable[str] | Ta
     if planner not in PLANNERS:
         raise UnknownPlanner(f"unknown planner {planner!r}; known: {', '.join(PLANNERS)}")
     started = time.perf_counter()
-    if planner == "htn":
-        from midca.planners import htn
-        result = htn.plan(domain, state, goal_or_tasks, limits, decomposition=decomposition)
-    else:
-        if isinstance(goal_or_tasks, Tasks):
-            return Impasse("the ASP planner plans for goals, not HTN tasks", "asp")
-        from midca.planners import asp
-        result = asp.plan(domain, state, tuple(goal_or_tasks), limits)
+    deadline = time.monotonic() + limits.max_seconds
+    try:
+        with guard.memory_limit(limits.max_memory_gb):
+            if planner == "htn":
+                from midca.planners import htn
+                result = htn.plan(domain, state, goal_or_tasks, limits, decomposition=decomposition,
+                                  deadline=deadline)
+            else:
+                if isinstance(goal_or_tasks, Tasks):
+                    return Impasse("the ASP planner plans for goals, not HTN tasks", "asp")
+                from midca.planners import asp
+                result = asp.plan(domain, state, tuple(goal_or_tasks), limits, deadline=deadline)
+    except Exception as e:             # noqa: BLE001 -- only an allocation that failed is ours
+        if not guard.out_of_memory(e):
+            raise
+        result = Impasse(f"search limit reached: memory ({guard.gb_text(limits.max_memory_gb)} "
+                         "the process may grow by)", timed_out=True)
     seconds = time.perf_counter() - started
     if isinstance(result, Plan):
         return Plan(result.actions, result.cost, planner, seconds, result.stats, result.decomposition)
@@ -121,9 +149,38 @@ class Validation:
 
 
 def validate(domain: Domain, state: Iterable[str], actions: Iterable[str],
-             goal: Iterable[str] = ()) -> Validation:
-    """Apply `actions` from `state` with the domain's operators; check `goal` at the end."""
-    t, unmet = domain.validate(state, actions, goal)
+             goal: Iterable[str] = (), max_seconds: float | None = None) -> Validation:
+    """Apply `actions` from `state` with the domain's operators; check `goal` at the end.
+    With `max_seconds`, the domain's rules have that long (a `LimitReached` beyond)."""
+    if max_seconds is None:
+        t, unmet = domain.validate(state, actions, goal)
+    else:
+        t, unmet = _validate_within(domain, state, tuple(actions), tuple(goal), max_seconds)
     if not t.ok:
         return Validation(False, t)
     return Validation(not unmet, t, tuple(unmet))
+
+
+def _validate_within(domain: Domain, state, actions: tuple, goal: tuple, seconds: float):
+    """domain.validate, with an alarm around the call into the domain's rules (remembered as
+    domain.validate remembers, but never when the limit stopped it)."""
+    from midca.logic import prolog
+    from midca.logic.domain import _transition, joined, lines
+    if seconds <= 0:
+        raise LimitReached("limit reached: wall time, before the plan could be checked")
+
+    def answer():
+        r = prolog.once("catch(midca_limits:with_time_limit(T, M, kb_validate(M, S, As, G, _R)), _E, true), "
+                        "( var(_E) -> R = _R, L = '' ; midca_limits:limit_text(_E, L) -> R = none "
+                        "; throw(_E) )", T=float(seconds), M=domain.module, S=joined(state),
+                        As=lines(actions), G=list(goal))
+        if r["L"]:
+            return r["L"]
+        return _transition(r["R"]), tuple(r["R"]["unmet"]) if r["R"]["ok"] == "true" else ()
+
+    found = domain.recall(("validate", state, actions, goal), answer,
+                          keep=lambda value: not isinstance(value, str))
+    if isinstance(found, str):
+        raise LimitReached(f"limit reached while checking the plan: {found}")
+    t, unmet = found
+    return t, list(unmet)

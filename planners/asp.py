@@ -9,7 +9,13 @@ has the fewest steps.  Plans are cheapest by cost/2 (1 an action if it says noth
 where steps may cost differently, each horizon's plans are optimized and the horizon
 grows on while a plan of more steps could still cost less than the best so far.
 
-`Limits.max_horizon` bounds a plan's length in actions.  A plan's stats: `horizon`, its
+`Limits.max_horizon` bounds a plan's length in actions.  The deadline covers every part:
+reading the state and grounding the operators in Prolog (an alarm, which also stops an
+axiom that never ends and names it), the analysis (checked as it goes; h² is left out
+where its tables would not fit in half the memory limit), and clingo, whose grounding is
+done a horizon at a time with the deadline checked between calls (a horizon is not begun
+when the last one took longer to ground than the time left) and whose solving is
+cancelled at the deadline.  A plan's stats: `horizon`, its
 length; `steps`, the steps it took (fewer than its actions with two-phase steps);
 `optimal`, False when a limit stopped the search after a plan was found but before it
 was shown that none costs less; `two_phase`, whether steps were of two phases.
@@ -24,6 +30,7 @@ from typing import Iterable
 
 import clingo
 
+from midca import limits as guard
 from midca.logic import prolog
 from midca.logic.literals import Literal
 from midca.logic.domain import Domain
@@ -47,14 +54,29 @@ class _Numbering:
         return frozenset(self(t) for t in texts)
 
 
-def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Limits) -> Plan | Impasse:
+def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Limits,
+         deadline: float | None = None) -> Plan | Impasse:
     """A cheapest plan for `goal` from `state` (a shortest one where actions cost alike),
-    within the limits."""
-    deadline = time.monotonic() + limits.max_seconds
+    within the limits; `deadline` is a time.monotonic() value (default: max_seconds from now)."""
+    if deadline is None:
+        deadline = time.monotonic() + limits.max_seconds
     state = frozenset(state)
-    domain.set_state(state, goal)          # checks the goal's atoms against the domain
-    r = prolog.once("ground_actions(M, _R), (_R = actions(As) -> E = [] ; _R = error(E), As = [])",
-                    M=domain.module)
+    try:
+        with guard.prolog_time_limit(deadline - time.monotonic(), limits.max_seconds, domain.module):
+            domain.set_state(state, goal)          # checks the goal's atoms against the domain
+    except (prolog.QueryError, guard.LimitReached) as e:
+        if guard.limit_message(e) is None:
+            raise
+        return _out_of_time(limits, "reading the state", guard.limit_message(e))
+    left = deadline - time.monotonic()
+    if left <= 0:
+        return _out_of_time(limits, "reading the state")
+    r = prolog.once("catch(midca_limits:with_time_limit(T, W, M, ground_actions(M, _R)), _X, true), "
+                    "(   nonvar(_X) -> ( midca_limits:limit_text(_X, L) -> E = [], As = [] ; throw(_X) ) "
+                    ";   L = '', (_R = actions(As) -> E = [] ; _R = error(E), As = []) )",
+                    T=left, W=limits.max_seconds, M=domain.module)
+    if r["L"]:
+        return _out_of_time(limits, "grounding the operators", r["L"])
     if r["E"]:
         return Impasse(str(r["E"]))
     ground = r["As"]
@@ -83,7 +105,25 @@ def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Li
     texts = list(atom.ids)
     task = Task(texts, actions, frozenset(atom(f) for f in state if f in changing),
                 frozenset(goal_in), frozenset(goal_out))
-    return _Search(task, {a["name"]: a["cost"] for a in ground}, limits, deadline).run(deadline)
+    if time.monotonic() > deadline:
+        return _out_of_time(limits, "reading the ground operators")
+    search = _Search(task, {a["name"]: a["cost"] for a in ground}, limits, deadline)
+    if time.monotonic() > deadline:
+        return _out_of_time(limits, "analysing the ground operators")
+    return search.run(deadline)
+
+
+def _out_of_time(limits: Limits, doing: str, what: str | None = None) -> Impasse:
+    """The impasse of the deadline reached while `doing` something; `what` is Prolog's text of
+    the limit when an alarm stopped it (it names the domain's rule that was running)."""
+    what = what or f"wall time ({limits.max_seconds:g} s)"
+    return Impasse(f"search limit reached: {what}, while {doing}", timed_out=True)
+
+
+def _h2_bytes(task: Task) -> int:
+    """About what h² takes (reachable_pairs): a row of bits an atom, three masks an action."""
+    n = len(task.atoms)
+    return (n + 3 * len(task.actions)) * (n // 8 + 40)
 
 
 def _exact(cost: float) -> Fraction:
@@ -95,18 +135,21 @@ class _Search:
     """The facts of a task for asp.lp, and the search over horizons."""
 
     def __init__(self, task: Task, costs: dict[str, float], limits: Limits, deadline: float) -> None:
-        self.costs, self.limits = costs, limits
-        # h² may take a quarter of the time left; past it, no mutex is known (its cost grows
-        # with the pairs of atoms: 0.02 s for 460 atoms, 3 s for 3,700)
+        self.costs, self.limits, self.deadline = costs, limits, deadline
+        # h² may take a quarter of the time left and half the memory limit; past them, no
+        # mutex is known (its cost grows with the pairs of atoms: 0.02 s for 460 atoms, 3 s
+        # for 3,700; 6 GB for the 90,000 atoms of 300 blocks)
         now = time.monotonic()
-        self.reach = analysis.reachable_pairs(task, now + (deadline - now) / 4)
+        room = (limits.max_memory_gb if limits.max_memory_gb is not None else 8.0) * 2**30 / 2
+        self.reach = (analysis.reachable_pairs(task, now + (deadline - now) / 4)
+                      if _h2_bytes(task) <= room else None)
         if self.reach is None:
             everything = (1 << len(task.atoms)) - 1
             self.reach = [everything] * len(task.atoms)
         # an action whose preconditions are mutex can never be done: it goes
         self.task = Task(task.atoms, [a for a in task.actions if analysis.possible(a, self.reach)],
                          task.init, task.goal, task.goal_not)
-        self.tunnel = analysis.tunnel(self.task)
+        self.tunnel = analysis.tunnel(self.task, deadline)
         self.step_costs()
 
     # --- what a step may cost, and how few actions it may hold --------------------------
@@ -172,7 +215,7 @@ class _Search:
         out += [f"goal({f})." for f in sorted(task.goal)]
         out += [f"goal_not({f})." for f in sorted(task.goal_not)]
         used = frozenset(f for a in task.actions for f in a.pre | a.pre_not | a.dels | a.adds)
-        for g, members in enumerate(analysis.groups(self.reach, used)):
+        for g, members in enumerate(analysis.groups(self.reach, used, self.deadline)):
             out.append(f"group({g}).")
             out += [f"member({g},{f})." for f in members]
         if tunnel is not None and self.unfinished_end:
@@ -193,10 +236,16 @@ class _Search:
             what = (f"goal {names[a]} can never hold" if a == b
                     else f"goals {names[a]} and {names[b]} can never hold together")
             return Impasse(what)
+        facts = self.facts()
+        if time.monotonic() > deadline:
+            return self.out_of_time("writing the facts for clingo", 0)
         ctl = clingo.Control(["--warn=none", "--configuration=trendy"])
         ctl.load(str(ENCODING))
-        ctl.add("base", [], self.facts())
-        ctl.ground([("base", [])])
+        ctl.add("base", [], facts)
+        started = time.monotonic()
+        with guard.doing("while grounding the ASP planner's base program in clingo"):
+            ctl.ground([("base", [])])
+        base = grounding = time.monotonic() - started   # what a call took: the next is alike
         best: tuple[int, list[clingo.Symbol]] | None = None
         steps = 0
         while True:
@@ -214,7 +263,18 @@ class _Search:
                 parts.append(("bound", [clingo.Number(steps), clingo.Number(best[0])]))
             if self.tunnel is not None and 2 * steps > limits.max_horizon:
                 parts.append(("length", [clingo.Number(steps), clingo.Number(limits.max_horizon)]))
-            ctl.ground(parts)
+            # clingo's grounding cannot be interrupted: a step is not begun that would not end
+            # in time, judged by the base program's (a step grounds about as much) or the last
+            left = deadline - time.monotonic()
+            if left <= 0 or (steps > 0 and (base if steps == 1 else grounding) > left):
+                if best is not None:
+                    return self.found(best, optimal=False)
+                return self.out_of_time(f"grounding horizon {self.fewest_actions(steps)} in clingo",
+                                        self.fewest_actions(steps))
+            started = time.monotonic()
+            with guard.doing(f"while grounding horizon {self.fewest_actions(steps)} in clingo"):
+                ctl.ground(parts)
+            grounding = time.monotonic() - started
             query = clingo.Function("query", [clingo.Number(steps)])
             ctl.assign_external(query, True)
             models: list[tuple[int, list[clingo.Symbol]]] = []
@@ -238,6 +298,10 @@ class _Search:
                 best = models[-1]
             ctl.release_external(query)
             steps += 1
+
+    def out_of_time(self, doing: str, horizon: int) -> Impasse:
+        return Impasse(f"search limit reached: wall time ({self.limits.max_seconds:g} s), while {doing}",
+                       stats={"horizon": horizon}, timed_out=True)
 
     def cost_of(self, shown: list[clingo.Symbol]) -> int:
         return sum(self.task.actions[s.arguments[0].number].cost for s in shown)

@@ -138,15 +138,18 @@ def possible(action: Action, pairs: list[int]) -> bool:
     return not (action.pre & action.pre_not) and all(pairs[p] & need == need for p in action.pre)
 
 
-def groups(pairs: list[int], atoms: frozenset[int]) -> list[list[int]]:
+def groups(pairs: list[int], atoms: frozenset[int], deadline: float = math.inf) -> list[list[int]]:
     """Cliques of the mutex graph among `atoms` (at most one of each holds), found greedily:
     from each atom whose mutexes no clique so far covers, add the lowest-numbered atom mutex
-    with all chosen so far, preferring one with an uncovered mutex to the first."""
+    with all chosen so far, preferring one with an uncovered mutex to the first.  Those found
+    by `deadline` (a time.monotonic() value), if it passes: each is a redundant constraint."""
     among = mask_of(atoms)
     mutex = {p: among & ~pairs[p] & ~(1 << p) for p in sorted(atoms)}
     uncovered = dict(mutex)
     found: list[list[int]] = []
-    for start in sorted(atoms):
+    for n, start in enumerate(sorted(atoms)):
+        if n % 256 == 255 and time.monotonic() > deadline:
+            break
         if not uncovered[start]:
             continue
         clique = 1 << start
@@ -165,8 +168,9 @@ def groups(pairs: list[int], atoms: frozenset[int]) -> list[list[int]]:
 
 # --- the tunnel through one resource -----------------------------------------------------
 
-def tunnel(task: Task) -> Tunnel | None:
-    """The first hub (in atom order) that every action goes through; None if none does.
+def tunnel(task: Task, deadline: float = math.inf) -> Tunnel | None:
+    """The first hub (in atom order) that every action goes through; None if none does, or
+    if none is found by `deadline` (a time.monotonic() value).
 
     With `hub` h and `tokens` V: an action that needs h either keeps h and touches no token
     or deletes h and adds exactly one token; every other action needs exactly one token v,
@@ -176,6 +180,8 @@ def tunnel(task: Task) -> Tunnel | None:
     acts = task.actions
     candidates = sorted({f for a in acts for f in a.pre & a.dels})
     for hub in candidates:
+        if time.monotonic() > deadline:
+            return None
         opening = [a for a in acts if hub in a.dels]
         if not opening:
             continue

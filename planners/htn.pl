@@ -15,6 +15,7 @@
 :- use_module(midca_pl(source), [source/5]).
 :- use_module(midca_pl(compile), [method_clause/5, domain_action/6, method_key/3]).
 :- use_module(midca_pl(util), [term_text/2, text_term/2, in_worker/2, message_text/2, with_lean_stacks/1]).
+:- use_module(midca_pl(limits), [with_time_limit/3, where_text/2, seconds_text/2]).
 :- set_prolog_flag(optimise, true).      % arithmetic compiled inline (this file only)
 
 /** <module> A SHOP2-style HTN planner over a domain module
@@ -32,9 +33,13 @@ engine adds none of its own: a method whose precondition held
 deterministically leaves no choice point for later methods that do not
 apply in the same state (method/4).
 
-The planner knows no domain.  Two limits keep it from hanging: a number of
-search nodes and a wall-clock deadline; an unsolvable problem ends in an
-impasse that names the deepest task that could not be accomplished.
+The planner knows no domain.  Three limits keep it from hanging: a number
+of search nodes, the search's Prolog stacks and a wall-clock deadline, an
+alarm (midca/logic/pl/limits.pl) that stops the whole call wherever it is,
+in the engine or in a domain's axiom that never ends; an unsolvable problem
+ends in an impasse that names the deepest task that could not be
+accomplished, a limit in one that names the limit (and the domain's rule
+that was running when time ran out).
 */
 
 %!  htn_plan(+Module, +Tasks, +Options, -Result) is det.
@@ -42,7 +47,10 @@ impasse that names the deepest task that could not be accomplished.
 %   Plan for the list of Tasks (terms or texts) in Module's current state.
 %   Options:
 %
-%     - max_nodes(N) (default 1,000,000) and max_seconds(S) (default 60);
+%     - max_nodes(N) (default 1,000,000) and max_seconds(S) (default 60):
+%       S covers the whole call, axioms and the final goal check included;
+%       limit_seconds(L) (default S) is the figure an impasse names (the
+%       caller's limit, of which S may be what is left);
 %     - max_stack(Bytes) (default 1 GB): the search's Prolog stacks; a
 %       search that needs more ends in an impasse (a limit, like the others);
 %     - goal(Literals): the state at the end must satisfy Literals (an HDDL
@@ -100,18 +108,20 @@ plan(M, Tasks0, Options, Result) :-
     retractall(operator_head(_)),
     forall(clause(M:'$op'(H, _, _), _), assertz(operator_head(H))),
     remember_methods(M),
-    catch(( maplist(text_term, Tasks0, Tasks),      % tasks come from Python as text
-            maplist(text_term, Goal0, Goal),
-            given_tree(TreeRoots, TreeSteps, Tree),
-            subtasks(Search, root, Tasks, [], Agenda, Roots),
-            (   Follow0 == free
-            ->  Follow = free
-            ;   maplist(text_term, Follow0, Actions),
-                room_for(follow(Actions, 0), Tasks, Follow, Search, 0)
-            ->  true
-            ;   Follow = follow([], 1)                  % more tasks than actions: nothing fits
-            ),
-            search(Agenda, Search, Follow, Roots, Keep, Result0) ),
+    catch(with_time_limit(
+              MaxSeconds, M,
+              ( maplist(text_term, Tasks0, Tasks),      % tasks come from Python as text
+                maplist(text_term, Goal0, Goal),
+                given_tree(TreeRoots, TreeSteps, Tree),
+                subtasks(Search, root, Tasks, [], Agenda, Roots),
+                (   Follow0 == free
+                ->  Follow = free
+                ;   maplist(text_term, Follow0, Actions),
+                    room_for(follow(Actions, 0), Tasks, Follow, Search, 0)
+                ->  true
+                ;   Follow = follow([], 1)              % more tasks than actions: nothing fits
+                ),
+                search(Agenda, Search, Follow, Roots, Keep, Result0) )),
           Error,
           error_result(Error, Options, Result0)),
     arg(1, Search, Nodes),
@@ -171,6 +181,13 @@ error_result(error(resource_error(_), _), Options, _{status:impasse, reason:Reas
     option(max_stack(Bytes), Options, 1073741824),
     GB is Bytes / 2**30,
     format(string(Reason), "search limit reached: memory (~4g GB of Prolog stacks)", [GB]).
+error_result(midca_limit(time(_), Where), Options, _{status:impasse, reason:Reason, timed_out:true}) :-
+    !,                                  % the alarm of max_seconds(S), or the deadline passed
+    option(max_seconds(S), Options, 60),
+    option(limit_seconds(Shown), Options, S),
+    seconds_text(Shown, ST),
+    where_text(Where, At),
+    format(string(Reason), "search limit reached: wall time (~w s)~w", [ST, At]).
 error_result(Error, _, _{status:impasse, reason:Reason, timed_out:Limit}) :-
     error_reason(Error, Reason),
     ( Error = midca_limit(_, _) -> Limit = true ; Limit = false ).
@@ -715,7 +732,9 @@ holds(M, A) :- M:A, !.
 action_cost(Search, M, A, C0, C) :-
     (   arg(10, Search, true), M:cost(A, AC), number(AC) -> C is C0 + AC ; C is C0 + 1 ).
 
-%   tick(+Search): count a node; every 1024 nodes compare with the deadline.
+%   tick(+Search): count a node; every 1024 nodes compare with the deadline
+%   (which the alarm of with_time_limit/3 enforces anyway, within a call of
+%   the domain's too).
 
 tick(Search) :-
     arg(1, Search, N0),
@@ -728,7 +747,7 @@ tick(Search) :-
     ->  get_time(Now),
         arg(3, Search, Deadline),
         (   Now > Deadline
-        ->  throw(midca_limit("wall time", "deadline passed"))
+        ->  throw(midca_limit(time(Deadline), none))
         ;   true
         )
     ;   true

@@ -1,8 +1,10 @@
 """The HTN planner's Python side: hand the state, goal and tasks to planners/htn.pl."""
 from __future__ import annotations
 
+import time
 from typing import Iterable
 
+from midca import limits as guard
 from midca.logic import prolog
 from midca.logic.domain import Domain
 from midca.planners import Impasse, Limits, Plan, Tasks
@@ -10,19 +12,36 @@ from midca.planners import Impasse, Limits, Plan, Tasks
 
 def plan(domain: Domain, state: Iterable[str], goal_or_tasks, limits: Limits,
          decomposition: bool = False, follow: Iterable[str] | None = None,
-         tree: dict | None = None) -> Plan | Impasse:
+         tree: dict | None = None, deadline: float | None = None) -> Plan | Impasse:
     """Decompose `Tasks` (and reach their goal, if they have one), or the task achieve(Goal)
     for a goal, in `state`.  With `decomposition`, the plan's `decomposition` is a dict with
     `roots` (the ids of the tasks) and `steps` (in the order they were done, an action
     `{id, action}` or a method application `{id, task, method, children}`).  With `follow`,
     only a decomposition whose actions are exactly those is a plan; with `tree` too (a
-    decomposition as `decomposition` gives it), only that decomposition."""
+    decomposition as `decomposition` gives it), only that decomposition.  `deadline` (a
+    time.monotonic() value; default: `limits.max_seconds` from now) ends the whole call,
+    reading the state included."""
+    if deadline is None:
+        deadline = time.monotonic() + limits.max_seconds
     tasks = isinstance(goal_or_tasks, Tasks)
     goal = goal_or_tasks.goal if tasks else tuple(goal_or_tasks)
-    domain.set_state(state, goal)
+    try:
+        with guard.prolog_time_limit(deadline - time.monotonic(), limits.max_seconds, domain.module):
+            domain.set_state(state, goal)
+    except (prolog.QueryError, guard.LimitReached) as e:
+        why = guard.limit_message(e)
+        if why is None:
+            raise
+        return Impasse(f"search limit reached: {why}, while reading the state", stats={"nodes": 0},
+                       timed_out=True)
+    left = deadline - time.monotonic()
+    if left <= 0:
+        return Impasse(f"search limit reached: wall time ({limits.max_seconds:g} s), while reading "
+                       "the state", stats={"nodes": 0}, timed_out=True)
     # keep_state(false): the module keeps the state just set (and its text, so that checking
     # the plan from the same state does not read it again)
-    options = [f"max_nodes({int(limits.max_nodes)})", f"max_seconds({float(limits.max_seconds)!r})",
+    options = [f"max_nodes({int(limits.max_nodes)})", f"max_seconds({left!r})",
+               f"limit_seconds({float(limits.max_seconds)!r})",
                f"max_stack({int(limits.max_stack_gb * 2**30)})", "keep_state(false)"]
     if decomposition:
         options.append("decomposition(true)")

@@ -140,6 +140,8 @@ grounded(What, M, Result) :-
           ground_error(Error, Subject, Result)).
 
 ground_error(midca_ground_error(Msg), _, error(Msg)) :- !.
+ground_error(midca_limit(Limit, Where), _, _) :- !,    % a limit around the call: not ours to report
+    throw(midca_limit(Limit, Where)).
 ground_error(Error, Subject, error(Msg)) :-
     message_text(Error, Text),
     format(string(Msg), "grounding ~w raised an error: ~w", [Subject, Text]).
