@@ -36,23 +36,28 @@ MAX_GB = 2**20                       # a petabyte
 def check_seconds(option: str, value: float) -> float:
     """A wall-time limit: a finite number of seconds above 0."""
     if not (isinstance(value, (int, float)) and math.isfinite(value) and 0 < value <= MAX_SECONDS):
-        raise UsageError(f"{option} must be a number of seconds above 0 and at most {MAX_SECONDS:g}, "
-                         f"not {value}")
+        raise UsageError(f"{option} must be above 0 and finite: seconds, at most {MAX_SECONDS:,}; "
+                         f"not {_shown(value)}")
     return float(value)
 
 
 def check_count(option: str, value: int, least: int = 1) -> int:
     """A count (search nodes, a horizon): a whole number of at least `least`."""
     if not isinstance(value, int) or value < least:
-        raise UsageError(f"{option} must be a whole number of at least {least}, not {value}")
+        raise UsageError(f"{option} must be a whole number of at least {least:,}, not {_shown(value)}")
     return value
 
 
 def check_gigabytes(option: str, value: float, least: float) -> float:
     """A size in GB: a finite number of at least `least` GB."""
     if not (isinstance(value, (int, float)) and math.isfinite(value) and least <= value <= MAX_GB):
-        raise UsageError(f"{option} must be a number of GB from {least:g} to {MAX_GB:g}, not {value}")
+        raise UsageError(f"{option} must be above 0 and finite: GB, from {least:g} to {MAX_GB:,}; "
+                         f"not {_shown(value)}")
     return float(value)
+
+
+def _shown(value) -> str:
+    return f"{value:g}" if isinstance(value, float) else repr(value)
 
 
 def gb_text(gb: float) -> str:
@@ -200,3 +205,211 @@ def doing(what: str):
 
 def now_doing() -> str:
     return _doing[-1] if _doing else ""
+
+
+# --- a call at a deadline, from a thread of its own ------------------------------------------
+
+class _Clock:
+    """One thread for every `call_at`: arming and disarming cost a lock, not a thread."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Condition()
+        self._armed: dict[int, tuple[float, object]] = {}
+        self._next = 0
+        self._thread: threading.Thread | None = None
+
+    def arm(self, deadline: float, fn) -> int:
+        with self._lock:
+            self._next += 1
+            self._armed[self._next] = (deadline, fn)
+            if self._thread is None:
+                self._thread = threading.Thread(target=self._run, name="midca-clock", daemon=True)
+                self._thread.start()
+            self._lock.notify()
+            return self._next
+
+    def disarm(self, key: int) -> None:
+        with self._lock:
+            self._armed.pop(key, None)
+
+    def _run(self) -> None:
+        while True:
+            with self._lock:
+                now = time.monotonic()
+                due = [k for k, (d, _) in self._armed.items() if d <= now]
+                calls = [self._armed.pop(k)[1] for k in due]
+                if not calls:
+                    soonest = min((d for d, _ in self._armed.values()), default=None)
+                    self._lock.wait(None if soonest is None else soonest - now)
+                    continue
+            for fn in calls:
+                try:
+                    fn()
+                except Exception:        # noqa: BLE001 -- a late call on what has ended
+                    pass
+
+
+_clock = _Clock()
+
+
+@contextlib.contextmanager
+def call_at(deadline: float, fn):
+    """Call fn() (from another thread) if the block is still running at `deadline`, a
+    time.monotonic() value: to interrupt a clingo solve that is not asynchronous."""
+    if deadline == math.inf:
+        yield
+        return
+    key = _clock.arm(deadline, fn)
+    try:
+        yield
+    finally:
+        _clock.disarm(key)
+
+
+# --- a deadline for everything below ---------------------------------------------------------
+
+_within: list[tuple[float, float]] = []          # (deadline, seconds)
+
+
+@contextlib.contextmanager
+def within(seconds: float):
+    """While inside, `time_left()` says what is left of `seconds` from now (the innermost
+    such block counts): for code far below a command that needs a limit and is given none,
+    such as the check of a domain's pattern files when it is loaded."""
+    _within.append((time.monotonic() + seconds, seconds))
+    try:
+        yield
+    finally:
+        _within.pop()
+
+
+def time_left(default: float) -> float:
+    """What is left of the innermost `within` block, else `default` seconds."""
+    return _within[-1][0] - time.monotonic() if _within else default
+
+
+def time_limit(default: float) -> float:
+    """The seconds of the innermost `within` block (the limit a message names), else `default`."""
+    return _within[-1][1] if _within else default
+
+
+# --- ASP grounding that may never end ----------------------------------------------------------
+
+def growing_rules(paths) -> list:
+    """The rules of the ASP files `paths` that make a new term for their head from a body atom
+    whose predicate depends on the head's own: `p(X+1) :- p(X).`, or `q(f(X)) :- r(X).` where
+    r depends on q.  Grounding such recursion may never end; a bound in the body (`X < 10`)
+    may stop it, which only grounding tells.  One `Finding` a rule, at its file and line;
+    none for files that do not parse (grounding them says why)."""
+    import clingo.ast as ast
+    from midca.errors import Finding
+    rules: list[tuple[set, set, object]] = []            # growing heads, body atoms, the rule
+    feeds: dict[tuple, set] = {}                        # a predicate -> those whose rules read it
+
+    def visit(stm):
+        if stm.ast_type != ast.ASTType.Rule:
+            return
+        heads, grows = set(), set()
+        for node in _walk(stm.head):
+            if node.ast_type == ast.ASTType.SymbolicAtom and node.symbol.ast_type == ast.ASTType.Function:
+                sig = (node.symbol.name, len(node.symbol.arguments))
+                heads.add(sig)
+                if any(_builds(a) for a in node.symbol.arguments):
+                    grows.add(sig)
+        body = set()
+        for lit in stm.body:
+            for node in _walk(lit):
+                if (node.ast_type == ast.ASTType.Literal and node.sign == ast.Sign.NoSign
+                        and node.atom.ast_type == ast.ASTType.SymbolicAtom
+                        and node.atom.symbol.ast_type == ast.ASTType.Function):
+                    body.add((node.atom.symbol.name, len(node.atom.symbol.arguments)))
+        for b in body:
+            feeds.setdefault(b, set()).update(heads)
+        if grows:
+            rules.append((grows, body, stm))
+
+    try:
+        ast.parse_files([str(p) for p in paths], visit)
+    except RuntimeError:
+        return []
+    found = []
+    for grows, body, stm in rules:
+        if any(h == b or (h in _reached(feeds, b) and b in _reached(feeds, h)) for h in grows for b in body):
+            where = stm.location.begin
+            found.append(Finding(where.filename, where.line,
+                                 f"the rule {str(stm).rstrip('.')} makes new terms from its own "
+                                 "results (recursion through arithmetic or a function symbol)"))
+    return found
+
+
+def _walk(node):
+    import clingo.ast as ast
+    yield node
+    for key in node.child_keys:
+        child = getattr(node, key)
+        if isinstance(child, ast.AST):
+            yield from _walk(child)
+        elif child is not None and not isinstance(child, (str, int)):
+            for c in child:
+                if isinstance(c, ast.AST):
+                    yield from _walk(c)
+
+
+def _builds(term) -> bool:
+    """A head's argument computes a new term from a variable (X+1, f(X), -X)."""
+    import clingo.ast as ast
+    kinds = {ast.ASTType.BinaryOperation, ast.ASTType.UnaryOperation, ast.ASTType.Function}
+    return any(node.ast_type in kinds and (node.ast_type != ast.ASTType.Function or node.arguments)
+               and any(n.ast_type == ast.ASTType.Variable for n in _walk(node))
+               for node in _walk(term))
+
+
+def _reached(feeds: dict, start) -> set:
+    seen, todo = set(), [start]
+    while todo:
+        for nxt in feeds.get(todo.pop(), ()):
+            if nxt not in seen:
+                seen.add(nxt)
+                todo.append(nxt)
+    return seen
+
+
+_PROBE = """
+import json, resource, sys
+import clingo
+limit, parts = int(sys.argv[1]), json.loads(sys.argv[2])
+if limit:
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+ctl = clingo.Control(["--warn=none"])
+try:
+    for f in sys.argv[3:]:
+        ctl.load(f)
+    ctl.add("base", [], sys.stdin.read())
+    ctl.ground([(name, [clingo.Number(a) for a in args]) for name, args in parts])
+except MemoryError:
+    sys.exit(3)
+except RuntimeError:
+    sys.exit(4)
+"""
+
+
+def probe_grounding(paths, facts: str = "", parts=(("base", ()),), seconds: float = 10.0,
+                    memory_gb: float | None = 4.0, shown: float | None = None) -> str | None:
+    """Ground the ASP files `paths` with `facts` (their `parts`, each (name, [integers])) in a
+    process of its own, stopped after `seconds`: None if grounding ended (or failed with an
+    error, which grounding them here will say), else the limit it reached, as text
+    (`wall time (2 s)`, with `shown` seconds if given; `memory (4 GB)`).  About 0.1 s when it
+    ends at once: only for programs with `growing_rules`."""
+    import json
+    import subprocess
+    timed_out = f"wall time ({shown if shown is not None else seconds:.4g} s)"
+    if seconds <= 0:
+        return timed_out
+    limit = int(memory_gb * 2**30) + 2**30 if memory_gb is not None else 0   # a child's own, and Python
+    try:
+        done = subprocess.run([sys.executable, "-c", _PROBE, str(limit),
+                               json.dumps([[n, list(a)] for n, a in parts]), *map(str, paths)],
+                              input=facts, capture_output=True, text=True, timeout=seconds)
+    except subprocess.TimeoutExpired:
+        return timed_out
+    return f"memory ({gb_text(memory_gb)})" if done.returncode == 3 else None

@@ -38,7 +38,8 @@ class Limits:
     max_nodes: int = 2_000_000      # HTN search nodes
     max_horizon: int = 40           # ASP plan length
     max_stack_gb: float = 1.0       # the HTN search's Prolog stacks
-    max_memory_gb: float | None = 4.0   # what the process may grow by while planning (None: no limit)
+    max_memory_gb: float | None = 4.0   # the ASP planner's: Prolog's stacks grounding, then what
+    #                                     the process may grow by in the analysis and clingo
 
     def __post_init__(self) -> None:
         guard.check_seconds("max_seconds", self.max_seconds)
@@ -109,22 +110,15 @@ def plan(domain: Domain, state: Iterable[str], goal_or_tasks: Iterable[str] | Ta
         raise UnknownPlanner(f"unknown planner {planner!r}; known: {', '.join(PLANNERS)}")
     started = time.perf_counter()
     deadline = time.monotonic() + limits.max_seconds
-    try:
-        with guard.memory_limit(limits.max_memory_gb):
-            if planner == "htn":
-                from midca.planners import htn
-                result = htn.plan(domain, state, goal_or_tasks, limits, decomposition=decomposition,
-                                  deadline=deadline)
-            else:
-                if isinstance(goal_or_tasks, Tasks):
-                    return Impasse("the ASP planner plans for goals, not HTN tasks", "asp")
-                from midca.planners import asp
-                result = asp.plan(domain, state, tuple(goal_or_tasks), limits, deadline=deadline)
-    except Exception as e:             # noqa: BLE001 -- only an allocation that failed is ours
-        if not guard.out_of_memory(e):
-            raise
-        result = Impasse(f"search limit reached: memory ({guard.gb_text(limits.max_memory_gb)} "
-                         "the process may grow by)", timed_out=True)
+    if planner == "htn":
+        from midca.planners import htn
+        result = htn.plan(domain, state, goal_or_tasks, limits, decomposition=decomposition,
+                          deadline=deadline)
+    else:
+        if isinstance(goal_or_tasks, Tasks):
+            return Impasse("the ASP planner plans for goals, not HTN tasks", "asp")
+        from midca.planners import asp
+        result = asp.plan(domain, state, tuple(goal_or_tasks), limits, deadline=deadline)
     seconds = time.perf_counter() - started
     if isinstance(result, Plan):
         return Plan(result.actions, result.cost, planner, seconds, result.stats, result.decomposition)

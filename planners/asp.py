@@ -71,10 +71,17 @@ def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Li
     left = deadline - time.monotonic()
     if left <= 0:
         return _out_of_time(limits, "reading the state")
-    r = prolog.once("catch(midca_limits:with_time_limit(T, W, M, ground_actions(M, _R)), _X, true), "
-                    "(   nonvar(_X) -> ( midca_limits:limit_text(_X, L) -> E = [], As = [] ; throw(_X) ) "
+    # in the worker thread, whose stacks are bounded by the memory limit (a failed allocation
+    # in Prolog's main thread may end the process)
+    stack = int((limits.max_memory_gb if limits.max_memory_gb is not None else 1024) * 2**30)
+    r = prolog.once("catch(midca_util:in_worker(midca_limits:with_time_limit(T, W, M, ground_actions(M, _R)), B), _X, true), "
+                    "(   nonvar(_X) -> ( midca_limits:limit_text(_X, L) -> E = [], As = [] "
+                    "                  ; _X = error(resource_error(_), _) -> L = '', E = memory, As = [] "
+                    "                  ; throw(_X) ) "
                     ";   L = '', (_R = actions(As) -> E = [] ; _R = error(E), As = []) )",
-                    T=left, W=limits.max_seconds, M=domain.module)
+                    T=left, W=limits.max_seconds, M=domain.module, B=stack)
+    if r["E"] == "memory":
+        return _out_of_memory(limits, "grounding the operators")
     if r["L"]:
         return _out_of_time(limits, "grounding the operators", r["L"])
     if r["E"]:
@@ -107,10 +114,23 @@ def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Li
                 frozenset(goal_in), frozenset(goal_out))
     if time.monotonic() > deadline:
         return _out_of_time(limits, "reading the ground operators")
-    search = _Search(task, {a["name"]: a["cost"] for a in ground}, limits, deadline)
-    if time.monotonic() > deadline:
-        return _out_of_time(limits, "analysing the ground operators")
-    return search.run(deadline)
+    doing = "analysing the ground operators"
+    try:                                   # no Prolog from here on: the process's memory limit
+        with guard.memory_limit(limits.max_memory_gb):
+            search = _Search(task, {a["name"]: a["cost"] for a in ground}, limits, deadline)
+            if time.monotonic() > deadline:
+                return _out_of_time(limits, doing)
+            doing = "planning in clingo"
+            return search.run(deadline)
+    except Exception as e:                 # noqa: BLE001 -- only an allocation that failed is ours
+        if not guard.out_of_memory(e):
+            raise
+        return _out_of_memory(limits, doing)
+
+
+def _out_of_memory(limits: Limits, doing: str) -> Impasse:
+    return Impasse(f"search limit reached: memory ({guard.gb_text(limits.max_memory_gb)}), while {doing}",
+                   timed_out=True)
 
 
 def _out_of_time(limits: Limits, doing: str, what: str | None = None) -> Impasse:
