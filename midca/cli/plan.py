@@ -25,11 +25,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("problem", help="a problem file: midca's (init/1 and goal/1 or tasks/1), HDDL or PDDL")
     p.add_argument("--planner", choices=["htn", "asp"],
                    help="default: htn, or asp for a PDDL domain (it has no methods)")
-    p.add_argument("--max-seconds", type=float, default=60.0, help="wall-time limit (default 60)")
-    p.add_argument("--max-nodes", type=int, default=2_000_000, help="HTN search-node limit")
+    p.add_argument("--max-seconds", type=float, default=60.0, metavar="S",
+                   help="wall-time limit of planning and checking the plan, the domain's axioms, "
+                        "grounding and the search included (default 60; reached: an impasse, exit 1)")
+    p.add_argument("--max-nodes", type=int, default=2_000_000, metavar="N",
+                   help="HTN search-node limit (default 2,000,000)")
     p.add_argument("--max-stack", type=float, default=1.0, metavar="GB",
-                   help="the HTN search's Prolog stacks (default 1 GB)")
-    p.add_argument("--max-horizon", type=int, default=40, help="ASP plan-length limit (default 40)")
+                   help="the HTN search's Prolog stacks (default 1 GB, at least 0.001)")
+    p.add_argument("--max-memory", type=float, default=4.0, metavar="GB",
+                   help="how much the process may grow while planning, either planner, clingo "
+                        "included (default 4 GB, at least 0.1)")
+    p.add_argument("--max-horizon", type=int, default=40, metavar="N",
+                   help="ASP plan-length limit (default 40, 0 or more)")
     p.add_argument("--format", choices=FORMATS, default="text",
                    help="text (default), json (for programs), or ipc: IPC 2020's plan format with "
                         "the decomposition, for the competition's verifier")
@@ -56,23 +63,37 @@ def open_problem(domain_arg: str, problem_arg: str):
 
 
 def run(args: argparse.Namespace) -> int:
+    from midca import limits as guard
     from midca.lang import ipc
-    from midca.planners import Limits, Plan, Tasks, plan, validate
+    from midca.planners import MIN_MEMORY_GB, MIN_STACK_GB, Limits, Plan, Tasks, plan, validate
     if args.json:
         args.format = "json"
-    if not (args.max_seconds > 0 and args.max_stack > 0) or args.max_nodes < 1 or args.max_horizon < 0:
-        raise UsageError("--max-seconds, --max-nodes and --max-stack must be above 0, --max-horizon 0 or more")
+    seconds = guard.check_seconds("--max-seconds", args.max_seconds)
+    limits = Limits(seconds, guard.check_count("--max-nodes", args.max_nodes),
+                    guard.check_count("--max-horizon", args.max_horizon, least=0),
+                    guard.check_gigabytes("--max-stack", args.max_stack, least=MIN_STACK_GB),
+                    guard.check_gigabytes("--max-memory", args.max_memory, least=MIN_MEMORY_GB))
     domain, problem, names, language = open_problem(args.domain, args.problem)
     if not problem.goal and not problem.tasks:
         raise KbError(f"{args.problem}: the problem has neither a goal nor tasks")
     planner = args.planner or ("asp" if language == "pddl" else "htn")
     target = Tasks(problem.tasks, goal=problem.goal) if problem.tasks else problem.goal
-    limits = Limits(args.max_seconds, args.max_nodes, args.max_horizon, args.max_stack)
-    result = plan(domain, problem.init, target, limits, planner=planner, decomposition=args.format == "ipc")
-    found = isinstance(result, Plan)
-    checking = time.perf_counter()
-    valid = validate(domain, problem.init, result.actions, problem.goal) if found else None
-    checked = time.perf_counter() - checking
+    # the limit covers planning and checking; the watchdog stops what no limit inside can (a
+    # call into clingo's grounder that outlives the deadline)
+    deadline = time.monotonic() + seconds
+    with guard.Watchdog("plan", seconds):
+        result = plan(domain, problem.init, target, limits, planner=planner,
+                      decomposition=args.format == "ipc")
+        found = isinstance(result, Plan)
+        checking = time.perf_counter()
+        valid, unchecked = None, None
+        if found:
+            try:
+                valid = validate(domain, problem.init, result.actions, problem.goal,
+                                 max_seconds=deadline - time.monotonic())
+            except guard.LimitReached as e:
+                unchecked = str(e)
+        checked = time.perf_counter() - checking
     shown = ipc.source_texts(result.actions, names) if found else []
     if args.format == "json":
         out = {"status": "plan" if found else "impasse",
@@ -80,7 +101,9 @@ def run(args: argparse.Namespace) -> int:
                "reason": None if found else result.reason,
                "seconds": round(result.seconds, 6), "planner": planner}
         if found:
-            out.update(cost=result.cost, valid=valid.ok, check_seconds=round(checked, 6))
+            out.update(cost=result.cost, valid=valid.ok if valid else None, check_seconds=round(checked, 6))
+            if unchecked:
+                out["reason"] = unchecked
         print(json.dumps(out))
     elif args.format == "ipc":
         if found:
@@ -92,14 +115,15 @@ def run(args: argparse.Namespace) -> int:
               + (f"tasks {', '.join(problem.tasks)}" if problem.tasks else f"goal {', '.join(problem.goal)}"))
         for i, a in enumerate(shown, 1):
             print(f"{i:4d}  {a}")
-        if valid.ok and language == "midca":
+        if valid and valid.ok and language == "midca":
             _draw(domain, problem.init, valid.transition.state)
-        check = "checked by simulation" if valid.ok else f"INVALID: {valid.reason}"
+        check = (f"NOT CHECKED: {unchecked}" if unchecked else
+                 "checked by simulation" if valid.ok else f"INVALID: {valid.reason}")
         print(f"{len(result)} actions, cost {result.cost:g}, {planner} planner, "
               f"{result.seconds:.3f} s; {check}")
     else:
         print(f"impasse ({planner} planner, {result.seconds:.3f} s): {result.reason}")
-    return 0 if found and valid.ok else 1
+    return 0 if found and valid and valid.ok else 1
 
 
 def _draw(domain, before, after, most: int = 40) -> None:
