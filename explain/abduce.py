@@ -13,17 +13,29 @@ come from its operators' file, so the patterns (`explain*.lp`) only say what
 may be assumed at what cost, which hidden causes there are, and which goals
 counter what.  The program is grounded once per domain, set of static facts
 and number of episode slots, and reused: a question only switches externals.
+
+An explainer's limits, wall time (`max_seconds`) and memory (`max_memory_gb`), hold
+for every question: the domain's rules, run in Prolog to ground its events, under an
+alarm; clingo's solving cancelled at the deadline; its memory under the process's
+address-space limit (midca/limits.py).  clingo's grounding cannot be interrupted, and a
+pattern can make it endless (`p(X+1) :- p(X).`): the patterns are read once for rules
+that make new terms from their own head's predicate (through arithmetic or a function
+symbol), and only where there is one, each program is first ground in a process of its
+own, which is stopped at the deadline (an error at the rule's file and line).  Programs
+without such a rule, every shipped domain's, pay nothing for it.
 """
 from __future__ import annotations
 
 import functools
+import time
 from dataclasses import dataclass, field, replace
 from importlib.resources import files
 from typing import Iterable, Sequence
 
 import clingo
 
-from midca.errors import KbError
+from midca import limits as guard
+from midca.errors import Finding, KbError
 
 ENCODING = files("midca.explain") / "abduce.lp"
 
@@ -191,7 +203,8 @@ def _collect(ctl: clingo.Control, name: str, arity: int):
 
 
 def _build(domain, statics: frozenset, slots: int, events: Iterable[dict],
-           world: Iterable[clingo.Symbol] = ()) -> _Program:
+           world: Iterable[clingo.Symbol] = (), growing: Sequence[Finding] = (),
+           deadline: float = float("inf"), limits: tuple[float, float | None] = (60.0, None)) -> _Program:
     from midca.logic.asp_check import Messages
     log = Messages()
     ctl = clingo.Control(["--warn=none"], logger=log)
@@ -201,13 +214,25 @@ def _build(domain, statics: frozenset, slots: int, events: Iterable[dict],
         facts.append(f"event({name}).")
         for key in ("pre", "pre_not", "add", "del"):
             facts += [f"{key}({name},{to_symbol(f)})." for f in e[key]]
+    text = "\n".join(facts)
+    if growing:                          # may never end: first in a process that can be stopped
+        seconds, memory = limits
+        why = guard.probe_grounding([ENCODING, *pattern_files(domain)], text,
+                                    seconds=deadline - time.monotonic(), memory_gb=memory, shown=seconds)
+        if why:
+            raise KbError([Finding(f.file, f.line, f"limit reached: {why}, grounding the explanation "
+                                                   f"patterns of {domain.name}: {f.message}")
+                           for f in growing])
     try:
         ctl.load(str(ENCODING))
         for f in pattern_files(domain):
             ctl.load(str(f))
-        ctl.add("base", [], "\n".join(facts))
-        ctl.ground([("base", [])])
-    except RuntimeError:
+        ctl.add("base", [], text)
+        with guard.doing(f"while grounding the explanation patterns of {domain.name} in clingo"):
+            ctl.ground([("base", [])])
+    except RuntimeError as e:
+        if guard.out_of_memory(e):
+            raise
         raise KbError(log.findings or f"clingo could not load the patterns of {domain.name}") from None
     p = _Program(ctl, slots,
                  frozenset(a[0] for a in _collect(ctl, "fluent", 1)),
@@ -245,24 +270,55 @@ class Explainer:
 
     KEPT = 256                        # programs, event sets and statics kept, each
 
-    def __init__(self, domain, slots: int = 10):
+    def __init__(self, domain, slots: int = 10, max_seconds: float = 60.0,
+                 max_memory_gb: float | None = 4.0):
+        """`max_seconds` and `max_memory_gb` (None: no limit) bound each question: beyond
+        them `explain` raises `midca.limits.LimitReached` (or a `KbError` at a pattern whose
+        grounding did not end)."""
+        guard.check_seconds("max_seconds", max_seconds)
+        if max_memory_gb is not None:
+            guard.check_gigabytes("max_memory_gb", max_memory_gb, least=0.1)
         self.domain, self.slots = domain, max(1, slots)
+        self.max_seconds, self.max_memory_gb = float(max_seconds), max_memory_gb
         self._programs: dict[tuple, _Program] = {}
         self._events: dict[tuple, tuple] = {}
         self._statics: dict[frozenset, frozenset] = {}
         self._changing: frozenset | None = None
         self._seen_all: frozenset | None = None
+        self._growing: list[Finding] | None = None
+        self._deadline = float("inf")
+        self._seconds = self.max_seconds
+
+    def growing(self) -> list[Finding]:
+        """The patterns' rules whose grounding may never end (`midca.limits.growing_rules`,
+        over abduce.lp and the patterns together), read once."""
+        if self._growing is None:
+            self._growing = guard.growing_rules([ENCODING, *pattern_files(self.domain)])
+        return self._growing
+
+    def _prolog(self, answer):
+        """answer(), a call into the domain's rules, under an alarm at the question's deadline."""
+        from midca.logic import prolog
+        try:
+            with guard.prolog_time_limit(self._deadline - time.monotonic(), self._seconds, self.domain.module):
+                return answer()
+        except (prolog.QueryError, guard.LimitReached) as e:
+            why = guard.limit_message(e)
+            if why is None:
+                raise
+            raise guard.LimitReached(f"limit reached: {why}, while grounding the events of "
+                                     f"{self.domain.name}") from None
 
     def seen_all(self) -> frozenset:
         """Name/arity of the predicates the agent sees all of: those events read or change."""
         if self._seen_all is None:
-            self._seen_all = frozenset(self.domain.event_predicates())
+            self._seen_all = frozenset(self._prolog(self.domain.event_predicates))
         return self._seen_all
 
     def changing(self) -> frozenset:
         """Name/arity of the predicates some operator or event changes."""
         if self._changing is None:
-            self._changing = frozenset(self.domain.changing_predicates())
+            self._changing = frozenset(self._prolog(self.domain.changing_predicates))
         return self._changing
 
     def statics(self, state: frozenset) -> frozenset:
@@ -279,7 +335,7 @@ class Explainer:
         key = (before, literals)
         found = self._events.get(key)
         if found is None:
-            found = tuple(self.domain.events_for(before, sorted(literals)))
+            found = tuple(self._prolog(lambda: self.domain.events_for(before, sorted(literals))))
             _keep(self._events, key, found, self.KEPT)
         return found
 
@@ -297,18 +353,37 @@ class Explainer:
             key = (statics, frozenset(chosen), world)
             p = self._programs.get(key)
             if p is None:
-                p = _build(self.domain, statics, self.slots, chosen.values(), world)
+                try:                     # what grows memory: grounding (a question only solves)
+                    with guard.memory_limit(self.max_memory_gb):
+                        p = _build(self.domain, statics, self.slots, chosen.values(), world,
+                                   self.growing(), self._deadline, (self._seconds, self.max_memory_gb))
+                except Exception as e:   # noqa: BLE001 -- only an allocation that failed is ours
+                    if not guard.out_of_memory(e):
+                        raise
+                    raise guard.LimitReached(f"limit reached: memory ({guard.gb_text(self.max_memory_gb)}), "
+                                             f"grounding the explanation patterns of {self.domain.name}") from None
                 _keep(self._programs, key, p, self.KEPT)
             grown = [w | _needed(p, found, w) for found, w in zip(events, wanted)]
             if grown == wanted:
                 return p
             wanted = grown
 
-    def explain(self, history: Sequence[Episode], limit: int = 5) -> Explanations:
-        """Ranked explanations of every observation of `history` (oldest episode first)."""
+    def explain(self, history: Sequence[Episode], limit: int = 5,
+                max_seconds: float | None = None) -> Explanations:
+        """Ranked explanations of every observation of `history` (oldest episode first), within
+        the explainer's limits (`max_seconds` here for this question)."""
         history = [e for e in history if e.observed][-self.slots:]
         if not history:
             return Explanations()
+        seconds = self.max_seconds if max_seconds is None else guard.check_seconds("max_seconds", max_seconds)
+        # the figure to name is this limit; what is left of one around it may end it sooner
+        self._seconds, self._deadline = seconds, time.monotonic() + min(seconds, guard.time_left(seconds))
+        try:
+            return self._explain(history, limit)
+        finally:
+            self._deadline = float("inf")
+
+    def _explain(self, history: list[Episode], limit: int) -> Explanations:
         p = self.program(history)
         observations = [(t, to_symbol(o)) for t, e in enumerate(history) for o in dict.fromkeys(e.observed)]
         cycle = [e.cycle for e in history]
@@ -318,7 +393,7 @@ class Explainer:
         if not inside:                       # nothing in the patterns or events can cause these
             return Explanations([], [(cycle[t], to_text(o)) for t, o in outside], symptoms)
         _assign(p, history, inside)
-        best_unexplained, best = _solve(p, inside, limit)
+        best_unexplained, best = _solve(p, inside, limit, self._deadline, self._seconds)
         unexplained = sorted(set(outside) | best_unexplained, key=lambda x: (x[0], str(x[1])))
         explained = [x for x in inside if x not in best_unexplained]
         if not explained:
@@ -386,7 +461,8 @@ def _assign(p: _Program, history: Sequence[Episode], inside: list) -> None:
     p.true = true
 
 
-def _solve(p: _Program, observations: list, limit: int) -> tuple[set, list]:
+def _solve(p: _Program, observations: list, limit: int, deadline: float = float("inf"),
+           seconds: float = 0.0) -> tuple[set, list]:
     """(the observations left unexplained, the shown symbols of the `limit` best explanations):
     the optimal models, then the optimal ones among the models that contain none of the
     explanations found (a model that does is the same or a worse one), and so on; each
@@ -404,11 +480,18 @@ def _solve(p: _Program, observations: list, limit: int) -> tuple[set, list]:
         while len(found) < limit:
             conf.opt_mode, conf.models = "optN", "0"      # anew: no bound from the last round
             batch: dict = {}
-            with p.control.solve(yield_=True, assumptions=fixed) as handle:
+            # interrupted from the clock's thread at the deadline (an asynchronous solve costs
+            # a thread a call, as much as the rest of the question)
+            with guard.call_at(deadline, p.control.interrupt), \
+                    p.control.solve(yield_=True, assumptions=fixed) as handle:
                 for m in handle:
                     if m.optimality_proven:
                         model = _parsed(m.symbols(shown=True))
                         batch.setdefault(_assumed(model), model)
+                interrupted = handle.get().interrupted
+            if interrupted or time.monotonic() > deadline:
+                raise guard.LimitReached(f"limit reached: wall time ({seconds:g} s), while looking "
+                                         "for the best explanations")
             if not batch:
                 break
             if left is None:

@@ -25,16 +25,34 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--history", help="a file of earlier discrepancy(Cycle, Expected, Observed) facts, "
                                      "oldest first; each is explained at its own cycle")
     p.add_argument("--all", action="store_true", help="every explanation, not only the best three")
+    p.add_argument("--max-seconds", type=float, default=60.0, metavar="S",
+                   help="wall-time limit of the explanation: the domain's rules, grounding the "
+                        "patterns and solving (default 60; reached: an error, exit 1)")
+    p.add_argument("--max-memory", type=float, default=4.0, metavar="GB",
+                   help="how much the process may grow while grounding the patterns "
+                        "(default 4 GB, at least 0.1)")
     p.add_argument("--json", action="store_true", help="print JSON for programs")
     p.add_argument("-i", "--interactive", action="store_true",
                    help="an interactive shell (line editing, history, tab completion)")
 
 
 def run(args: argparse.Namespace) -> int:
-    from midca.logic.domain import START, Domain, Problem
-    from midca.explain import explain, history
+    from midca import limits as guard
+    from midca.logic.domain import Domain
+    seconds = guard.check_seconds("--max-seconds", args.max_seconds)
+    memory = guard.check_gigabytes("--max-memory", args.max_memory, least=0.1)
+    if args.interactive:                # a shell lasts as long as its user wants
+        return _explain(args, Domain.load(args.domain), seconds, memory)
+    # the limit covers loading the domain too (its pattern files are ground to check them);
+    # the watchdog stops what no limit inside can (a call into clingo's grounder)
+    with guard.within(seconds), guard.Watchdog("explain", seconds):
+        return _explain(args, Domain.load(args.domain), seconds, memory)
+
+
+def _explain(args: argparse.Namespace, domain, seconds: float, memory: float) -> int:
+    from midca.logic.domain import START, Problem
+    from midca.explain import Explainer, history
     from midca.explain.text import render
-    domain = Domain.load(args.domain)
     if args.state and not Path(args.state).is_file():
         raise UsageError(f"no such state file: {args.state}")
     state_file = Path(args.state) if args.state else domain.folder / START
@@ -48,8 +66,9 @@ def run(args: argparse.Namespace) -> int:
         return ExplainShell(domain, state, args.expect, args.observe, earlier).run()
     if not args.observe and not earlier:
         raise UsageError("nothing to explain: give --observe ATOM ... (or --history FILE, or -i)")
-    result = explain(domain, history(state, args.expect, args.observe, earlier),
-                     limit=1000 if args.all else 10)
+    episodes = history(state, args.expect, args.observe, earlier)
+    explainer = Explainer(domain, max(10, len(episodes)), max_seconds=seconds, max_memory_gb=memory)
+    result = explainer.explain(episodes, limit=1000 if args.all else 10)   # by the deadline of `within`
     print(json.dumps(result.as_dict()) if args.json
           else "\n".join(render(result, most=None if args.all else 3)))
     return 0 if result.complete else 1

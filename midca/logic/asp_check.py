@@ -8,7 +8,10 @@ from typing import Iterable
 import clingo
 import clingo.ast
 
+from midca import limits
 from midca.errors import Finding
+
+LINT_SECONDS = 10.0          # for grounding files whose grounding may never end (limits.growing_rules)
 
 # clingo's messages start "file:line:col-col: error: ..." (or "file:line:col: ...").
 _LOCATED = re.compile(r"^(?P<file>.*?):(?P<line>\d+):\d+(?:-\d+(?::\d+)?)?: (?P<kind>error|warning|info|note): (?P<text>.*)$", re.S)
@@ -57,9 +60,17 @@ def check_files(files: Iterable[Path]) -> list[Finding]:
     log = Messages()
     ctl = clingo.Control(["--warn=none"], logger=log, message_limit=100)
     try:
+        parts = program_parts(files)
+        growing = limits.growing_rules(files)     # grounding may never end: first elsewhere
+        why = growing and limits.probe_grounding(files, parts=[(n, [0] * len(a)) for n, a in parts],
+                                                 seconds=limits.time_left(LINT_SECONDS),
+                                                 shown=limits.time_limit(LINT_SECONDS))
+        if why:
+            return [Finding(f.file, f.line, f"limit reached: {why}, grounding the file: {f.message}")
+                    for f in growing]
         for f in files:
             ctl.load(str(f))
-        ctl.ground(program_parts(files))
+        ctl.ground(parts)
     except RuntimeError:
         if not log.findings:
             log.findings.append(Finding(str(files[0]), 0, "clingo could not load the file"))
