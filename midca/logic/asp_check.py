@@ -60,6 +60,8 @@ def check_files(files: Iterable[Path]) -> list[Finding]:
     log = Messages()
     ctl = clingo.Control(["--warn=none"], logger=log, message_limit=100)
     try:
+        for f in files:
+            ctl.load(str(f))
         parts = program_parts(files)
         growing = limits.growing_rules(files)     # grounding may never end: first elsewhere
         why = growing and limits.probe_grounding(files, parts=[(n, [0] * len(a)) for n, a in parts],
@@ -68,8 +70,6 @@ def check_files(files: Iterable[Path]) -> list[Finding]:
         if why:
             return [Finding(f.file, f.line, f"limit reached: {why}, grounding the file: {f.message}")
                     for f in growing]
-        for f in files:
-            ctl.load(str(f))
         ctl.ground(parts)
     except RuntimeError:
         if not log.findings:
