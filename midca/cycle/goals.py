@@ -7,14 +7,20 @@ way), and the task counts as done once the plan made for it has been carried
 out.  Operations: formulate, select, change (transform), achieve, drop; each
 is logged with the cycle and the reason, so a user can ask why the agent
 wanted what it wanted.
+
+A long run formulates goals without end, so a graph keeps only what is live: a goal
+achieved or dropped leaves it (every operation is counted in `counts`), and its log keeps
+the last `LOG_KEPT` operations (`left_out` says how many older ones it let go).
 """
 from __future__ import annotations
 
+from collections import Counter, deque
 from dataclasses import dataclass, field
 
 Goal = tuple  # of literal texts
 
 PERFORMED = "performed("
+LOG_KEPT = 1_000          # the operations a goal graph's log keeps: the last ones
 
 
 def task_goal(tasks, literals=()) -> Goal:
@@ -40,27 +46,45 @@ class Entry:
 
 @dataclass
 class GoalGraph:
-    """The goals of one level, with their life cycles: pending ones are ordered by priority,
-    then by age (the paper's comparator), and every operation is logged with its reason."""
+    """The live goals of one level, with their life cycles: pending ones are ordered by
+    priority, then by age (the paper's comparator), and every operation is logged with its
+    reason.  `entries` are the goals pending or selected; `counts` the operations of the
+    whole run by name (formulate, select, change, achieve, drop); `log` the last `log_kept`."""
     entries: list[Entry] = field(default_factory=list)
-    log: list[dict] = field(default_factory=list)
+    log_kept: int = LOG_KEPT
+    counts: Counter = field(default_factory=Counter)
+
+    def __post_init__(self):
+        self.log: deque[dict] = deque(maxlen=self.log_kept)
+
+    @property
+    def left_out(self) -> int:
+        """How many operations, the oldest, the log no longer holds."""
+        return sum(self.counts.values()) - len(self.log)
 
     def _note(self, cycle: int, op: str, goal: Goal, reason: str) -> None:
+        self.counts[op] += 1
         self.log.append({"cycle": cycle, "op": op, "goal": list(goal), "reason": reason})
+
+    def _retire(self, e: Entry, status: str) -> None:
+        """An achieved or dropped goal leaves the graph."""
+        e.status = status
+        self.entries = [x for x in self.entries if x is not e]
 
     def pending(self) -> list[Entry]:
         """Goals not yet achieved or dropped, most urgent first."""
-        live = [e for e in self.entries if e.status in ("pending", "selected")]
-        return sorted(live, key=lambda e: (-e.priority, e.order))
+        return sorted(self.entries, key=lambda e: (-e.priority, e.order))
 
     def find(self, goal: Goal) -> Entry | None:
-        return next((e for e in self.pending() if e.goal == goal), None)
+        """The most urgent live entry of `goal`, if any."""
+        return min((e for e in self.entries if e.goal == goal), key=lambda e: (-e.priority, e.order),
+                   default=None)
 
     def formulate(self, goal: Goal, priority: int, source: str, reason: str, cycle: int) -> bool:
         """Add a goal unless it is already pending; True when it is new."""
         if self.find(goal):
             return False
-        self.entries.append(Entry(goal, priority, len(self.entries), source, reason))
+        self.entries.append(Entry(goal, priority, self.counts["formulate"], source, reason))
         self._note(cycle, "formulate", goal, f"{source}: {reason}")
         return True
 
@@ -79,13 +103,13 @@ class GoalGraph:
     def achieve(self, goal: Goal, cycle: int, reason: str) -> None:
         e = self.find(goal)
         if e:
-            e.status = "achieved"
+            self._retire(e, "achieved")
             self._note(cycle, "achieve", goal, reason)
 
     def drop(self, goal: Goal, cycle: int, reason: str) -> None:
         e = self.find(goal)
         if e:
-            e.status = "dropped"
+            self._retire(e, "dropped")
             self._note(cycle, "drop", goal, reason)
 
     def change(self, old: Goal, new: Goal, cycle: int, reason: str) -> None:
