@@ -10,6 +10,7 @@ record of `agent.trace`, written by the loop, not by the phase.
 """
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Callable, Mapping
@@ -154,21 +155,30 @@ class Agent:
 
     def summary(self) -> dict:
         """What a run did: score, the domain's tallies (of goals and of the world's events),
-        goals, meta actions, unexplained observations, and the world's events."""
+        goals, meta actions, unexplained observations, and the world's events.  Of the goals'
+        operations and the events, a long run's summary has the latest; `left_out` says how
+        many older ones it has not."""
         goals = self.memory.get("goals")
         tallies = dict(self.memory.get("tallies") or {})
-        for h in self.world.events:
-            for name in self.vocabulary.counted((), "event", h.event):
-                tallies[name] = tallies.get(name, 0) + 1
+        happened = getattr(self.world, "happened", None)     # a world that counts its events
+        if happened is None:
+            happened = Counter(h.event for h in self.world.events)
+        for event, n in happened.items():
+            for name in self.vocabulary.counted((), "event", event):
+                tallies[name] = tallies.get(name, 0) + n
+        shown = ("formulate", "change", "achieve", "drop")
+        logged = [g for g in goals.log if g["op"] in shown]
         return {"domain": self.domain.name, "score": self.memory.get("score"), **tallies,
                 "counters": list(tallies), "cycles": self.cycle, "strategy": self.strategy,
                 "meta": self.meta, "parameters": dict(self.params),
                 "planner": self.memory.get("planner"),
-                "goals": [g for g in goals.log if g["op"] in ("formulate", "change", "achieve", "drop")],
+                "goals": logged,
                 "meta_actions": list(self.memory.get("meta_actions") or []),
                 "unexplained": [list(u) for u in self.memory.get("unexplained") or []],
-                "actions": len(self.memory.get("actions") or []),
-                "events": [h.as_dict() for h in self.world.events]}
+                "actions": self.memory.get("actions_sent") or 0,
+                "events": [h.as_dict() for h in self.world.events],
+                "left_out": {"goals": sum(goals.counts[op] for op in shown) - len(logged),
+                             "events": sum(happened.values()) - len(self.world.events)}}
 
 
 def apply_settings(settings: Mapping[str, object], *vocabularies: Vocabulary) -> dict:

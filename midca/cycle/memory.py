@@ -10,6 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Iterable
 
+RECENT = 1_000      # of what grows all run long (the actions sent), memory keeps the latest
+
 
 @dataclass(frozen=True)
 class Key:
@@ -39,7 +41,8 @@ KEYS = [
     Key("performed", "plans", "the goals whose tasks are done: their plans were carried out"),
     Key("score", "evaluate", "the value of the goals achieved so far"),
     Key("tallies", "evaluate", "the domain's counters (tally/2): name -> count"),
-    Key("actions", "act", "actions sent to the world"),
+    Key("actions", "act", f"the latest actions sent to the world (at most {RECENT})"),
+    Key("actions_sent", "act", "how many actions were sent to the world in all"),
     Key("acting", "act", "the action a world (a robot) is still carrying out, or None"),
     # components the meta level may replace
     Key("planner", "components", "the planner the Plan phase uses"),

@@ -3,18 +3,22 @@
 What happens in the built-in world is the domain's: actions go through its
 operators, events through its event/4 and chance/3 (which events may happen
 this cycle, with what probability), and what the world does when a goal is
-achieved through achieved_effects/3.  Every event that happens is recorded
-with its cycle and its effects, so that a run can be scored against what
-really happened.  The only randomness is the world's own `random.Random`.
+achieved through achieved_effects/3.  Every event that happens is counted by
+name, and the latest (`EVENTS_KEPT`) are kept with their cycle and effects, so
+that a run can be scored against what really happened (the trace has them all).
+The only randomness is the world's own `random.Random`.
 """
 from __future__ import annotations
 
 import random
+from collections import Counter, deque
 from dataclasses import dataclass
 from typing import Iterable, Protocol
 
 from midca.logic.domain import Domain, Transition
 from midca.logic.vocabulary import Vocabulary
+
+EVENTS_KEPT = 1_000
 
 
 @dataclass(frozen=True)
@@ -51,7 +55,8 @@ class SimWorld:
         self.vocabulary = Vocabulary(domain)
         self.state = frozenset(state)
         self.rng = random.Random(seed)
-        self.events: list[Happening] = []
+        self.events: deque[Happening] = deque(maxlen=EVENTS_KEPT)    # the latest
+        self.happened: Counter[str] = Counter()                      # all, by event
 
     def receive(self) -> dict[str, list]:
         """Messages that arrived since the last call, by topic: none, nothing sends this world any."""
@@ -93,6 +98,7 @@ class SimWorld:
             adds = {a for h in happened for a in h.adds}
             self.state = (start - deletes) | adds
         self.events += happened
+        self.happened.update(h.event for h in happened)
         return happened
 
     def change(self, add: Iterable[str] = (), remove: Iterable[str] = ()) -> frozenset:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from midca.cycle.goals import split
+from midca.cycle.memory import RECENT
 from midca.cycle.phase import Phase
 
 
@@ -15,8 +16,8 @@ class Act(Phase):
     plan no longer starts with it (the goal it served was changed or dropped): then it is
     cancelled, and the robot stops where it is."""
     name = "act"
-    reads = ("plan", "plan_for", "state", "actions", "skills", "acting", "performed")
-    writes = ("plan", "expected", "actions", "skills", "acting", "performed")
+    reads = ("plan", "plan_for", "state", "actions", "actions_sent", "skills", "acting", "performed")
+    writes = ("plan", "expected", "actions", "actions_sent", "skills", "acting", "performed")
     after = ("plan",)
 
     def run(self, mem, ctx):
@@ -34,7 +35,8 @@ class Act(Phase):
         skills = mem.get("skills") or []
         aligned = len(skills) == len(steps)          # else the world operationalises it now
         if mem.get("acting") is None:
-            mem.set("actions", (mem.get("actions") or []) + [action])
+            mem.set("actions", [*(mem.get("actions") or [])[1 - RECENT:], action])
+            mem.set("actions_sent", (mem.get("actions_sent") or 0) + 1)
         t = ctx.world.act(action, skills[0] if aligned else None)
         if t.pending:
             mem.set("acting", action)
