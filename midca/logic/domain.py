@@ -68,7 +68,7 @@ def trusting() -> bool:
 # agent asks the same of the same states again and again, within a run and across the
 # runs of an experiment in one process.  Forgotten all at once when full (deterministic).
 _ANSWERS: dict = {}
-ANSWERS_KEPT = 50_000
+ANSWERS_KEPT = 20_000      # at most a few MB (a long run asks new questions every cycle)
 
 
 def _frozen(question: tuple) -> tuple:
