@@ -1,4 +1,7 @@
-"""`midca trace FILE`: a saved trace, summarised or filtered."""
+"""`midca trace FILE`: a saved trace, summarised or filtered.
+
+A trace rotated by `midca run --trace-max-mb` is read whole: its older files FILE.N ...
+FILE.1 first, then FILE (`midca.cycle.trace.Trace.read`)."""
 from __future__ import annotations
 
 import argparse
@@ -7,7 +10,8 @@ from collections import Counter
 
 from midca.cli import table
 
-HELP = "summarise a trace written by midca run --trace, or show its records"
+HELP = ("summarise a trace written by midca run --trace, or show its records (a rotated "
+        "trace's older files FILE.N ... FILE.1 first)")
 EXAMPLES = ["midca trace run.jsonl", "midca trace run.jsonl --cycle 12 --level meta"]
 
 
@@ -20,10 +24,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from midca.cycle.trace import Trace
-    records = Trace.read(args.file).records
+    trace = Trace.read(args.file)
+    records = trace.records
     if args.cycle is None and args.phase is None and args.level is None:
         cycles = {r.cycle for r in records}
-        print(f"{args.file}: {len(records)} records, cycles {min(cycles, default=0)}-{max(cycles, default=0)}")
+        files = f" in {len(trace.files)} files ({', '.join(f.name for f in trace.files)})" \
+            if len(trace.files) > 1 else ""
+        print(f"{args.file}: {len(records)} records{files}, "
+              f"cycles {min(cycles, default=0)}-{max(cycles, default=0)}")
         counts = Counter((r.level, r.phase) for r in records)
         table.show(["level", "phase", "records"],
                    [[level, phase, str(n)] for (level, phase), n in sorted(counts.items())], right=[2])
