@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -18,25 +19,37 @@ HELP = ("run the agent on a domain, in its built-in world or on a robot: by defa
 EXAMPLES = ["midca run", "midca run --domain gridworld --set wind_probability=0.5 --seed 3 --json",
             "midca run --strategy exogenous --set patience=40",
             "midca run --domain broken-planner", "midca run --domain my_domain/ --problem my_domain/problems/big.pl",
-            "midca run --trace run.jsonl"]
+            "midca run --trace run.jsonl",
+            "midca run --cycles 1000000 --trace run.jsonl --trace-max-mb 100 --trace-keep 2",
+            "midca run --domain blocksworld --max-seconds 2 --max-nodes 100000"]
+TRACE_KEEP = 4           # older files a rotated trace keeps by default
+PLAN_SECONDS = 10.0      # the Plan phase's time limit when --max-seconds is not given
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_agent_arguments(p)
     p.add_argument("--trace", metavar="FILE", help="write the trace as JSON lines to FILE")
-    p.add_argument("--force", action="store_true", help="overwrite the trace file")
+    p.add_argument("--trace-max-mb", type=float, metavar="MB",
+                   help="with --trace: when FILE would pass MB megabytes, rename it FILE.1 (FILE.1 "
+                        "becoming FILE.2, and so on) and go on in a new FILE (default: no limit)")
+    p.add_argument("--trace-keep", type=int, metavar="N",
+                   help=f"with --trace-max-mb: how many older files to keep, FILE.1 to FILE.N; "
+                        f"the oldest goes (default {TRACE_KEEP})")
+    p.add_argument("--force", action="store_true",
+                   help="overwrite the trace file (and, with --trace-max-mb, delete its older files)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
 
 
 def run(args: argparse.Namespace) -> int:
     check_agent_options(args)
+    check_trace_options(args)
     trace_path = Path(args.trace) if args.trace else None
-    if trace_path and trace_path.exists() and not args.force:
-        raise UsageError(f"{trace_path} exists; not overwriting it (use --force)")
+    from midca.cycle.trace import TraceFile
     from midca.robot.world import RobotLost
-    agent = None
+    agent = out = None
     try:
-        with (trace_path.open("w") if trace_path else contextlib.nullcontext()) as out, \
+        with (TraceFile(trace_path, args.trace_max_mb, args.trace_keep, args.force) if trace_path
+              else contextlib.nullcontext()) as out, \
                 robot_node(args, 60 + 10 * args.cycles) as robot:
             agent = make_agent(args, out, robot)
             summary = agent.run(args.cycles)
@@ -45,8 +58,35 @@ def run(args: argparse.Namespace) -> int:
                          + (f", trace saved in {trace_path}" if trace_path and agent else "")) from None
     print(json.dumps(summary) if args.json else "\n".join(for_people(summary, args)))
     if trace_path and not args.json:
-        print(f"trace: {trace_path} ({agent.trace.count} records)", file=sys.stderr)
+        print(f"trace: {trace_described(out, agent.trace.count)}", file=sys.stderr)
     return 0
+
+
+def check_trace_options(args: argparse.Namespace) -> None:
+    """Refuse trace options out of range, or given without the one they go with."""
+    if args.trace_max_mb is not None:
+        if not args.trace:
+            raise UsageError("--trace-max-mb needs --trace FILE")
+        if not (math.isfinite(args.trace_max_mb) and args.trace_max_mb > 0):
+            raise UsageError("--trace-max-mb must be a number of megabytes above 0")
+    if args.trace_keep is not None:
+        if args.trace_max_mb is None:
+            raise UsageError("--trace-keep needs --trace-max-mb (without it the trace is one file)")
+        if args.trace_keep < 0:
+            raise UsageError("--trace-keep must be 0 or more")
+    else:
+        args.trace_keep = TRACE_KEEP
+
+
+def trace_described(out, records: int) -> str:
+    """Where the trace is, for people: its file, and the older ones of a rotated trace."""
+    older = out.files()[:-1]
+    if not older:
+        return f"{out.path} ({records} records)"
+    dropped = f"; the oldest of {out.rotations} went" if out.rotations > len(older) else ""
+    return (f"{out.path} and {len(older)} older file{'s' if len(older) > 1 else ''} "
+            f"{older[-1].name}{f' to {older[0].name}' if len(older) > 1 else ''} "
+            f"({records} records written{dropped}; midca trace {out.path} reads them in order)")
 
 
 def for_people(summary: dict, args: argparse.Namespace) -> list[str]:
@@ -58,6 +98,8 @@ def for_people(summary: dict, args: argparse.Namespace) -> list[str]:
              f"parameters: {settings or 'none'}",
              f"{counts(summary)}, actions {summary['actions']}",
              "goals:"]
+    if summary["left_out"]["goals"]:
+        lines.append(f"  (the last {len(summary['goals'])}; {summary['left_out']['goals']} earlier not kept)")
     lines += [f"  cycle {g['cycle']:>3}  {g['op']:<9} {', '.join(g['goal'])}   ({g['reason']})"
               for g in summary["goals"]]
     lines += ["meta actions:"] if summary["meta_actions"] else ["meta actions: none"]
@@ -87,8 +129,14 @@ def add_agent_arguments(p: argparse.ArgumentParser) -> None:
                    help="set a parameter of the domain or of the meta level (repeatable); an "\
                         "unknown name is refused with the list of known ones")
     p.add_argument("--cycles", type=int, default=75, help="cycles to run (default 75)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="random seed, 0 or more (default 0)")
     p.add_argument("--planner", choices=["htn", "asp"], default="htn", help="the planner to start with")
+    p.add_argument("--max-seconds", type=float, metavar="SECONDS",
+                   help=f"the Plan phase's wall-time limit a plan (default {PLAN_SECONDS:g})")
+    p.add_argument("--max-nodes", type=int, help="HTN search-node limit a plan (default 2000000)")
+    p.add_argument("--max-stack", type=float, metavar="GB",
+                   help="the HTN search's Prolog stacks (default 1 GB)")
+    p.add_argument("--max-horizon", type=int, help="ASP plan-length limit (default 40)")
     p.add_argument("--no-meta", action="store_true", help="run without the meta level")
     p.add_argument("--robot", choices=["sim", "ros"],
                    help="act through a robot node: sim starts `midca robot sim` (and stops it), "
@@ -107,8 +155,17 @@ def check_agent_options(args: argparse.Namespace) -> None:
     from midca.logic.domain import default_domain
     if args.cycles < 1:
         raise UsageError("--cycles must be at least 1")
-    if args.act_wait is not None and not (args.robot and args.act_wait > 0):
+    if args.seed < 0:
+        raise UsageError("--seed must be 0 or more")
+    if args.act_wait is not None and not (args.robot and math.isfinite(args.act_wait) and args.act_wait > 0):
         raise UsageError("--act-wait needs --robot and a number of seconds above 0")
+    for name, value in (("seconds", args.max_seconds), ("stack", args.max_stack)):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise UsageError(f"--max-{name} must be a number above 0")
+    if args.max_nodes is not None and args.max_nodes < 1:
+        raise UsageError("--max-nodes must be at least 1")
+    if args.max_horizon is not None and args.max_horizon < 0:
+        raise UsageError("--max-horizon must be 0 or more")
     args.domain = args.domain or default_domain()
     settings = {}
     for item in args.settings:
@@ -138,8 +195,10 @@ def make_agent(args: argparse.Namespace, trace_out=None, robot=None):
     (link, alive) of `robot_node`) in the robot's."""
     from midca.cycle.agent import Agent
     if robot is None:
-        return Agent.for_domain(args.domain, args.strategy, args.seed, not args.no_meta, trace_out,
-                                args.planner, args.parameters, args.problem)
+        agent = Agent.for_domain(args.domain, args.strategy, args.seed, not args.no_meta, trace_out,
+                                 args.planner, args.parameters, args.problem)
+        agent.ctx.planner_limits = planner_limits(args)
+        return agent
     from midca.cycle.goals import task_goal
     from midca.logic.domain import Domain, Problem, resolve_domain, start_problem
     from midca.robot.world import RobotWorld
@@ -148,5 +207,18 @@ def make_agent(args: argparse.Namespace, trace_out=None, robot=None):
     link, alive = robot
     world = RobotWorld(domain, start.init, link, act_wait=args.act_wait)
     world.wait_ready(alive=alive)
-    return Agent(domain, world, args.strategy, not args.no_meta, args.planner, trace_out,
-                 settings=args.parameters, goal=task_goal(start.tasks, start.goal))
+    agent = Agent(domain, world, args.strategy, not args.no_meta, args.planner, trace_out,
+                  settings=args.parameters, goal=task_goal(start.tasks, start.goal))
+    agent.ctx.planner_limits = planner_limits(args)
+    return agent
+
+
+def planner_limits(args: argparse.Namespace):
+    """The Plan phase's limits the options set (the others as `midca plan`'s defaults, but
+    PLAN_SECONDS of time), or None for the phase's own when none is set."""
+    from midca.planners import Limits
+    given = {"max_seconds": args.max_seconds, "max_nodes": args.max_nodes,
+             "max_stack_gb": args.max_stack, "max_horizon": args.max_horizon}
+    if all(v is None for v in given.values()):
+        return None
+    return Limits(**{"max_seconds": PLAN_SECONDS, **{k: v for k, v in given.items() if v is not None}})
