@@ -164,7 +164,9 @@ BAD = [["--cycles", "0"], ["--cycles", "-1"], ["--seed", "-1"],
        ["--trace-max-mb", "1"], ["--trace", "x", "--trace-max-mb", "0"],
        ["--trace", "x", "--trace-max-mb", "nan"], ["--trace", "x", "--trace-max-mb", "inf"],
        ["--trace", "x", "--trace-max-mb", "-3"], ["--trace", "x", "--trace-keep", "2"],
-       ["--trace", "x", "--trace-max-mb", "1", "--trace-keep", "-1"]]
+       ["--trace", "x", "--trace-max-mb", "1", "--trace-keep", "-1"],
+       ["--pose-noise", "nan"], ["--drop-prob", "0.5"], ["--pace", "2", "--robot", "ros"],
+       ["--drop-prob", "nan", "--robot", "sim"], ["--pace", "inf", "--robot", "sim"]]
 
 
 @pytest.mark.parametrize("options", BAD, ids=" ".join)

@@ -166,6 +166,12 @@ def check_agent_options(args: argparse.Namespace) -> None:
         raise UsageError("--max-nodes must be at least 1")
     if args.max_horizon is not None and args.max_horizon < 0:
         raise UsageError("--max-horizon must be 0 or more")
+    if args.robot != "sim":                 # with it, the node's own check says what is wrong
+        from midca.robot.launch import NodeOptions
+        default = NodeOptions()
+        for name in ("pose_noise", "drop_prob", "pace"):
+            if getattr(args, name) != getattr(default, name):    # nan too
+                raise UsageError(f"--{name.replace('_', '-')} is for --robot sim only")
     args.domain = args.domain or default_domain()
     settings = {}
     for item in args.settings:
