@@ -53,18 +53,21 @@ def test_joint_command_is_rethinks():
 
 def test_objects_seen_names_shapes_poses_and_what_each_hand_holds():
     assert ObjectsSeen.get_fields_and_field_types() == {
-        "header": "std_msgs/Header", "names": "sequence<string>", "shapes": "sequence<string>",
+        "header": "std_msgs/Header", "run": "string", "seq": "uint64",
+        "names": "sequence<string>", "shapes": "sequence<string>",
         "poses": "sequence<geometry_msgs/Pose>", "left_hand": "string", "right_hand": "string"}
     empty = ObjectsSeen()
     assert (empty.left_hand, empty.right_hand) == ("", "")       # no hand holds anything
 
 
 def test_skill_action_goal_result_and_feedback():
-    assert Skill.Goal.get_fields_and_field_types() == {"skill": "string", "args": "sequence<string>"}
+    assert Skill.Goal.get_fields_and_field_types() == {"skill": "string", "args": "sequence<string>",
+                                                       "run": "string"}
     assert Skill.Result.get_fields_and_field_types() == {"success": "boolean", "reason": "string",
                                                          "seconds": "double",
-                                                         "seen": "midca_msgs/ObjectsSeen"}
-    assert Skill.Feedback.get_fields_and_field_types() == {"stage": "string"}
+                                                         "seen": "midca_msgs/ObjectsSeen",
+                                                         "run": "string"}
+    assert Skill.Feedback.get_fields_and_field_types() == {"stage": "string", "run": "string"}
 
 
 @pytest.mark.parametrize("message", [

@@ -3,6 +3,12 @@
 
 # When the objects were seen, and the frame their poses are given in.
 std_msgs/Header header
+# The run the view belongs to: the id the agent gave the node when it started it
+# (a node started by hand draws one). An agent takes views of its own run only.
+string run
+# The view's number in its run: 1, 2, 3, ... in the order they were published; a
+# view numbered at or below one already taken is stale. 0: the node numbers none.
+uint64 seq
 # Each object's name, e.g. a.
 string[] names
 # Each object's shape: block or roof.
