@@ -11,17 +11,27 @@ stops it on exit (`connect`):
 An option is a field of `NodeOptions` and a line of `add_arguments`; the child's argv
 (`to_argv`) and the arguments of `midca.robot.node.main` (`node_arguments`) follow from
 the fields.
+
+The node started here belongs to this run: it is given a fresh run id (`--run`), which
+the link expects in what the node sends, and the read end of a pipe (`--parent-fd`)
+whose write end only this process holds, so that the node ends when this process ends,
+however it ends (midca.robot.host.watch_parent).
 """
 from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
+import os
+import re
 import subprocess
 import sys
 import tempfile
 from dataclasses import dataclass, fields
 
 from midca.errors import UsageError
+
+RUN = re.compile(r"[A-Za-z0-9_.-]{1,64}")       # a run id given on the command line
 
 
 @dataclass(frozen=True)
@@ -37,6 +47,8 @@ class NodeOptions:
     drop_prob: float = 0.0
     fail_skill: str | None = None
     pace: float = 0.0              # simulated seconds per wall second (0: as fast as it can)
+    run: str | None = None         # the run id the node carries in its messages (None: it draws one)
+    parent_fd: int | None = None   # a pipe's read end: the node ends at its end of file
 
     @classmethod
     def from_args(cls, args: argparse.Namespace, **given) -> "NodeOptions":
@@ -52,6 +64,8 @@ class NodeOptions:
             raise UsageError("--pose-noise must be between 0 and 0.05 (metres)")
         if not 0 <= self.pace <= 100:
             raise UsageError("--pace must be between 0 (as fast as it can) and 100")
+        if self.run is not None and not RUN.fullmatch(self.run):
+            raise UsageError("--run takes 1 to 64 letters, digits, dots, dashes or underscores")
         from midca.robot.protocol import SKILLS
         if self.fail_skill is not None and self.fail_skill not in SKILLS:
             raise UsageError(f"unknown skill {self.fail_skill!r} for --fail-skill; "
@@ -80,8 +94,9 @@ class NodeOptions:
         """The keyword arguments of `midca.robot.node.main`: all but the domain, which
         gives the node its pieces; the rest are the node's ROS 2 parameters (a string
         parameter has no None: no failing skill is "")."""
-        return {f.name: "" if getattr(self, f.name) is None else getattr(self, f.name)
-                for f in fields(self) if f.name != "domain"}
+        from midca.robot.node import PARAMETERS
+        return {f.name: "" if getattr(self, f.name) is None and f.name in PARAMETERS
+                else getattr(self, f.name) for f in fields(self) if f.name != "domain"}
 
 
 def add_arguments(p: argparse.ArgumentParser, when: str = "") -> None:
@@ -101,6 +116,11 @@ def add_arguments(p: argparse.ArgumentParser, when: str = "") -> None:
     p.add_argument("--pace", type=float, default=default.pace, metavar="RATE",
                    help=f"{when}simulated seconds per wall second: 1 moves like the real robot, "
                         "0 (the default) as fast as the machine can")
+    if not when:                     # the node's own: the agent gives them to the node it starts
+        p.add_argument("--run", metavar="ID",
+                       help="the run id the node carries in every message and whose skills it "
+                            "takes (default: it draws one; `midca run --robot sim` gives its own)")
+        p.add_argument("--parent-fd", type=int, help=argparse.SUPPRESS)
 
 
 def run_node(options: NodeOptions) -> int:
@@ -132,17 +152,27 @@ def connect(options: NodeOptions | None = None):
     standard error.
     """
     from midca.robot import ros
+    from midca.robot.trust import new_run
     from midca.robot.world import RobotLink, RobotLost
     ros.check()                              # before any process starts
-    child = None
+    child, run, keep = None, None, None
     with tempfile.TemporaryFile("w+") as log:
         if options is not None:
-            child = subprocess.Popen([sys.executable, "-m", "midca", *options.to_argv()],
-                                     stdout=subprocess.DEVNULL, stderr=log,
-                                     env=ros.child_environment())
+            run = new_run()
+            give, keep = os.pipe()           # both ends not inherited: only `give` is passed
+            try:
+                options = dataclasses.replace(options, run=run, parent_fd=give)
+                child = subprocess.Popen([sys.executable, "-m", "midca", *options.to_argv()],
+                                         stdout=subprocess.DEVNULL, stderr=log, pass_fds=(give,),
+                                         env=ros.child_environment())
+            except BaseException:
+                os.close(keep)
+                raise
+            finally:
+                os.close(give)
         try:
             with ros.started() as context:
-                link = RobotLink(context)
+                link = RobotLink(context, run=run)
                 try:
                     yield link, NodeProcess(child)
                 except RobotLost as e:
@@ -157,6 +187,8 @@ def connect(options: NodeOptions | None = None):
         finally:
             if child is not None:
                 _stop(child)
+            if keep is not None:
+                os.close(keep)
 
 
 class NodeProcess:

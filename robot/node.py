@@ -16,7 +16,13 @@ The ROS 2 executor spins in threads of its own and only passes requests in: a sk
 goal is queued for the main loop, whose progress the action's execute callback reports
 as feedback and then as its result; a cancel marks the skill, which stops at the next
 physics step with the arms held where they are.  The node runs until `max_seconds`
-pass or it is asked to stop (SIGINT, SIGTERM), then shuts down cleanly.
+pass or it is asked to stop (SIGINT, SIGTERM), or the agent that started it ends
+however it ends (`parent_fd`, midca.robot.host.watch_parent), then shuts down cleanly.
+
+Each node has a run id (the `run` parameter: the agent that starts the node gives its
+own; a node started by hand draws one).  Every view, feedback and result carries it, and
+each view a number (`seq`: 1, 2, ...), so that an agent takes only its own run's
+messages and sees a stale one; a skill of another run is refused (midca.robot.trust).
 """
 from __future__ import annotations
 
@@ -28,10 +34,11 @@ import threading
 import time
 from dataclasses import dataclass, field
 
-from midca.robot import ros
+from midca.robot import host, ros
 from midca.robot.protocol import ARMS, JOINT_STATES, OBJECTS, QUEUED, SKILL, limb_command
 from midca.robot.sim import Sim, SkillResult
 from midca.robot.skills import Skills
+from midca.robot.trust import Throttled, new_run, short
 
 SWITCH_INTERVAL = 0.0005       # seconds between the GIL's hand-overs (Python's default: 0.005)
 IDLE_WAIT = 0.002              # seconds the idle loop waits for a skill or a command
@@ -39,6 +46,9 @@ COMMAND_SECONDS = 5.0          # seconds the physics runs on after a joint comma
 RESULT_KEPT = 2                # seconds a finished skill's result is kept for a client to fetch
                                # (the agent asks as soon as its goal is accepted); every goal
                                # kept is in each status message the server sends
+REFUSE_AFTER = 1.0             # seconds a skill of another run waits for its refusal, so that
+                               # the node of that run, which accepts it, answers first (a client
+                               # takes the first answer); one refusal waits at a time
 PARAMETERS = {                 # name -> default: the node's ROS 2 parameters
     "model": "simple",         # simple (primitive shapes) or full (Rethink's meshes)
     "seed": 0,                 # for the layout, the noise and the faults
@@ -48,6 +58,7 @@ PARAMETERS = {                 # name -> default: the node's ROS 2 parameters
     "pace": 0.0,               # simulated seconds per wall second (0: as fast as it can)
     "joint_rate": 66.0,        # Hz of /robot/joint_states
     "objects_rate": 10.0,      # Hz of /robot/objects
+    "run": "",                 # the run id carried in every message ("": draw one)
 }
 
 
@@ -114,6 +125,10 @@ def node_class():
             for name, default in PARAMETERS.items():
                 self.declare_parameter(name, default)
             self.p = {name: self.get_parameter(name).value for name in PARAMETERS}
+            self.run_id = self.p["run"] or new_run()
+            self.seq = 0                       # views published so far
+            self.say = Throttled(self.get_logger().warning)
+            self._refusing = threading.Lock()  # held while a refusal waits (REFUSE_AFTER)
             self.noise = random.Random(f"noise {self.p['seed']}")
             self.jobs: queue.Queue[Job] = queue.Queue()
             self.running: dict[bytes, Job] = {}
@@ -131,11 +146,26 @@ def node_class():
                 self.create_subscription(JointCommand, limb_command(arm), self.commands.put, 100)
             group = ReentrantCallbackGroup()
             self.action = ActionServer(self, Skill, SKILL, execute_callback=self._execute,
-                                       goal_callback=lambda goal: GoalResponse.ACCEPT,
+                                       goal_callback=self._goal,
                                        cancel_callback=self._cancel, callback_group=group,
                                        result_timeout=RESULT_KEPT)
 
         # -- the executor's side: requests in, progress out ----------------------------------
+        def _goal(self, goal):
+            """Take a skill of this run (or of a client that says no run); refuse another
+            run's, logged.  The refusal waits a moment (REFUSE_AFTER): the node of that run
+            takes the same request, and its acceptance is the answer that must win."""
+            if not goal.run or goal.run == self.run_id:
+                return GoalResponse.ACCEPT
+            self.say("refused skills", f"refused a skill of another run ({short(goal.run)}; this "
+                     f"node serves run {self.run_id}): another agent is on this ROS 2 domain")
+            if self._refusing.acquire(blocking=False):
+                try:
+                    time.sleep(REFUSE_AFTER)
+                finally:
+                    self._refusing.release()
+            return GoalResponse.REJECT
+
         def _cancel(self, goal_handle):
             job = self.running.get(bytes(goal_handle.goal_id.uuid))
             if job is not None:
@@ -145,7 +175,7 @@ def node_class():
         def _execute(self, goal_handle):
             job = Job(goal_handle.request.skill, list(goal_handle.request.args))
             self.running[bytes(goal_handle.goal_id.uuid)] = job
-            goal_handle.publish_feedback(Skill.Feedback(stage=QUEUED))
+            goal_handle.publish_feedback(Skill.Feedback(stage=QUEUED, run=self.run_id))
             self.jobs.put(job)
             told = QUEUED
             with job.changed:
@@ -153,7 +183,7 @@ def node_class():
                     job.changed.wait(0.1)
                     if job.stage != told:
                         told = job.stage
-                        goal_handle.publish_feedback(Skill.Feedback(stage=told))
+                        goal_handle.publish_feedback(Skill.Feedback(stage=told, run=self.run_id))
             del self.running[bytes(goal_handle.goal_id.uuid)]
             if job.cancelled:
                 goal_handle.canceled()
@@ -161,7 +191,7 @@ def node_class():
                 goal_handle.succeed()
             else:
                 goal_handle.abort()
-            return Skill.Result(success=job.ok, reason=job.reason, seconds=job.seconds,
+            return Skill.Result(success=job.ok, reason=job.reason, seconds=job.seconds, run=self.run_id,
                                 **({"seen": job.seen} if job.seen is not None else {}))
 
         # -- the main loop's side: the simulation ---------------------------------------------
@@ -231,7 +261,7 @@ def node_class():
                 self._keep_pace()
             self.still = None                          # the world moves
             self.publish()
-            if self.job is not None and self.job.cancel:
+            if self.job is not None and (self.job.cancel or self.stopping.is_set()):
                 raise Interrupted()
 
         def _keep_pace(self) -> None:
@@ -277,7 +307,8 @@ def node_class():
                 self._last_joint = now
             if objects_due:
                 seen = self.still or self.view(self.noise)
-                seen.header.stamp = stamp
+                self.seq += 1
+                seen.header.stamp, seen.seq = stamp, self.seq
                 self.objects.publish(seen)
                 self._last_objects = now
 
@@ -293,7 +324,7 @@ def node_class():
 
         def view(self, noise: random.Random):
             """The ObjectsSeen of the objects now, with pose noise drawn from `noise`."""
-            seen = ObjectsSeen(names=list(self.sim.objects),
+            seen = ObjectsSeen(run=self.run_id, names=list(self.sim.objects),
                                shapes=[o.kind for o in self.sim.objects.values()],
                                left_hand=self.sim.held["left"] or "",
                                right_hand=self.sim.held["right"] or "")
@@ -347,8 +378,11 @@ def lay_out(sim: Sim, pieces: list[Piece]) -> None:
             raise ValueError(f"piece {piece.name}: unknown shape {piece.shape!r}; known: block, roof")
 
 
-def main(pieces: list[Piece], max_seconds: float = 600.0, gui: bool = False, **parameters) -> int:
-    """Run the node over the pieces until its time is up or SIGINT or SIGTERM stops it."""
+def main(pieces: list[Piece], max_seconds: float = 600.0, gui: bool = False,
+         parent_fd: int | None = None, **parameters) -> int:
+    """Run the node over the pieces until its time is up, SIGINT or SIGTERM stops it, or
+    (given `parent_fd`, the read end of a pipe the agent that started it holds open) that
+    agent ends, however it ends."""
     # The physics holds the GIL in long runs; the executor's threads, which answer the
     # agent, would otherwise wait up to Python's 5 ms switch interval for each turn.
     sys.setswitchinterval(SWITCH_INTERVAL)
@@ -356,16 +390,25 @@ def main(pieces: list[Piece], max_seconds: float = 600.0, gui: bool = False, **p
         node = node_class()(context=context, **parameters)
         stop = lambda signum, frame: node.stopping.set()          # noqa: E731
         previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
+        if parent_fd is not None:
+            host.ask_signal_at_parent_death(signal.SIGTERM)
+            host.watch_parent(parent_fd, lambda: _parent_gone(node))
         try:
             with Sim(gui=gui, seed=node.p["seed"], model=node.p["model"]) as sim:
                 lay_out(sim, pieces)
-                print(f"robot: ready ({node.p['model']} model, {len(pieces)} pieces)", flush=True)
+                print(f"robot: ready ({node.p['model']} model, {len(pieces)} pieces, "
+                      f"run {node.run_id})", flush=True)
                 node.run(sim, max_seconds)
         finally:
             for s, handler in previous.items():
                 signal.signal(s, handler)
             node.destroy_node()
     return 0
+
+
+def _parent_gone(node) -> None:
+    print("robot: the agent that started this node has ended; stopping", file=sys.stderr, flush=True)
+    node.stopping.set()
 
 
 __all__ = ["PARAMETERS", "Piece", "SkillResult", "domain_pieces", "lay_out", "main", "node_class"]
