@@ -95,7 +95,7 @@ def skill_latency(goals: int, listen: float) -> tuple[list, list, float]:
         for _ in range(goals):
             first = []
             sent = time.perf_counter()
-            goal = link.client.send_goal_async(link.Skill.Goal(skill="home", args=[]),
+            goal = link.client.send_goal_async(link.Skill.Goal(skill="home", args=[], run=link.run or ""),
                                                feedback_callback=lambda m: first.append(time.perf_counter()))
             world._wait(goal.done, time.monotonic() + 10)
             answer = goal.result().get_result_async()
