@@ -396,8 +396,8 @@ def main(pieces: list[Piece], max_seconds: float = 600.0, gui: bool = False,
         try:
             with Sim(gui=gui, seed=node.p["seed"], model=node.p["model"]) as sim:
                 lay_out(sim, pieces)
-                print(f"robot: ready ({node.p['model']} model, {len(pieces)} pieces, "
-                      f"run {node.run_id})", flush=True)
+                print(f"robot: ready ({node.p['model']} model, {len(pieces)} pieces); run {node.run_id}",
+                      flush=True)
                 node.run(sim, max_seconds)
         finally:
             for s, handler in previous.items():

@@ -198,8 +198,7 @@ class RobotWorld:
         self.topic_seq, self.topic_stamp = 0, (0, 0)     # the newest taken on the topic itself
         self.say = Throttled(_say)                       # what is ignored, a few lines a kind
         self.foreign: dict[str, int] = {}                # other runs heard -> their views ignored
-        self.known = frozenset(p[0] for p in self.vocabulary.pieces(beliefs))  # objects the domain
-                                                         # describes (robot_piece/5; none: any)
+        self.known = self._pieces(beliefs)               # the objects the domain describes
         self._looked, self._told = 0.0, (0, 1)           # the graph: when, and what was said
         self._perceived = None                           # (view, rest) the state was made of
         self.timings: list[tuple[float, float]] = []     # (goal -> result here, the skill's own) s
@@ -243,6 +242,11 @@ class RobotWorld:
             return                                       # late, or the one in hand again
         self.last_view, self.last_stamp, self.last_seq = self._described(view), stamp, max(seq, self.last_seq)
         self.inbox[OBJECTS].append(self.last_view)
+
+    def _pieces(self, state) -> frozenset:
+        """The names of the objects the domain's robot_piece/5 describes in a state (none:
+        the domain says nothing of its pieces, and any object is taken)."""
+        return frozenset(p[0] for p in self.vocabulary.pieces(state))
 
     def _described(self, view: dict) -> dict:
         """The view without the objects the domain does not describe (logged)."""
@@ -482,4 +486,5 @@ class RobotWorld:
 
     def change(self, add=(), remove=()) -> frozenset:
         self.rest = (self.rest - set(remove)) | set(add)
+        self.known = self._pieces(self.rest | self.state)     # an object added is described now
         return self.observe()
