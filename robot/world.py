@@ -62,6 +62,7 @@ AGENT = "midca_agent"       # the agent's ROS 2 node, as the graph lists it
 PEERS_EVERY = 1.0           # seconds between two looks at the ROS 2 graph for other agents and nodes
 RESULT_TRIES = 10           # answers to a result request that are not the node's, before giving up
 FOREIGN_KEPT = 20           # other runs told apart (and announced) at most; the rest are counted
+MORE_RUNS = "(more runs)"   # ... together, under this name
 ENDED = (4, 5, 6)           # action_msgs/GoalStatus: SUCCEEDED, CANCELED, ABORTED
 UNKNOWN_STATUS = 0          # action_msgs/GoalStatus STATUS_UNKNOWN: a server that has no such goal
 
@@ -263,7 +264,9 @@ class RobotWorld:
     def _foreign(self, run: str) -> None:
         """A view of another run: the first of each run says that another robot node is on
         the domain; the rest are counted, and logged as ignored."""
-        if run not in self.foreign and len(self.foreign) < FOREIGN_KEPT:
+        if run not in self.foreign and len(self.foreign) >= FOREIGN_KEPT:
+            run = MORE_RUNS                              # counted together, not told apart
+        if run not in self.foreign:
             self.foreign[run] = 0
             _say(f"midca: another robot node is on ROS_DOMAIN_ID={domain_id()}: views of run "
                  f"{short(run) or '(none)'} arrive on {OBJECTS}, and this run is {self.link.run}; "

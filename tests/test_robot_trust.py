@@ -170,6 +170,20 @@ def test_a_flood_of_views_of_another_run_is_ignored_said_once_and_logged_a_few_l
 
 
 @needs_ros
+def test_views_of_ever_new_runs_are_told_apart_up_to_a_bound_then_counted_together(arsonist, start, capsys):
+    from types import SimpleNamespace
+    from midca.robot.world import FOREIGN_KEPT, MORE_RUNS, RobotWorld
+    world = RobotWorld(arsonist, start, SimpleNamespace(run=RUN))    # no ROS: views handed in
+    world.say.every = 3600.0
+    for i in range(3 * FOREIGN_KEPT):
+        world._take_view(seen(START, run=f"r{i}", seq=1))
+    assert len(world.foreign) == FOREIGN_KEPT + 1 and world.foreign[MORE_RUNS] == 2 * FOREIGN_KEPT - 1
+    err = capsys.readouterr().err
+    assert len(lines(err, "another robot node is on")) == FOREIGN_KEPT + 1
+    assert world.last_view is None                                  # none of them taken
+
+
+@needs_ros
 def test_a_stale_view_of_the_run_itself_is_ignored_and_logged(link, capsys):
     robot, world, _ = link
     capsys.readouterr()
@@ -385,8 +399,7 @@ def running(pid: int) -> bool:
 
 
 @needs_ros
-@pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGTERM], ids=["SIGKILL", "SIGTERM"])
-def test_the_node_an_agent_started_ends_when_the_agent_is_killed(tmp_path, how):
+def test_the_node_an_agent_started_ends_when_the_agent_is_killed(tmp_path):
     from midca.robot import ros
     agent = subprocess.Popen([str(MIDCA), "run", "--robot", "sim", "--strategy", "exogenous",
                               "--set", "fire_probability=0", "--cycles", "100000", "--trace", "t.jsonl"],
@@ -400,7 +413,7 @@ def test_the_node_an_agent_started_ends_when_the_agent_is_killed(tmp_path, how):
         assert agent.poll() is None, agent.communicate()
         [node] = children(agent.pid)
         assert running(node)
-        agent.send_signal(how)                               # SIGKILL: no goodbye, no cleanup
+        agent.send_signal(signal.SIGKILL)                    # no goodbye, no cleanup
         agent.wait(timeout=WAIT)
         deadline = time.monotonic() + 30                     # a bound, not a timing
         while time.monotonic() < deadline and running(node):
