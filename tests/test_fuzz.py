@@ -16,12 +16,12 @@ import sys
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, assume, given, settings, strategies as st
 
 from midca.cli import main
 from midca.logic.domain import domains_root
 
-CASES = settings(max_examples=40, derandomize=True, database=None, deadline=None,
+CASES = settings(max_examples=50, derandomize=True, database=None, deadline=None,
                  suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 HANG = 120          # seconds: a case still running then is a hang; the process is ended with a traceback
 
@@ -90,6 +90,17 @@ def test_a_broken_domain_file_gets_findings_at_its_lines(tmp_path_factory, capsy
 
 @CASES
 @given(data=st.data())
+def test_broken_explanation_patterns_get_findings_not_a_crash(tmp_path_factory, capsys, data):
+    folder = tmp_path_factory.mktemp("patterns") / "arsonist"
+    shutil.copytree(domains_root() / "arsonist", folder)
+    lp = folder / "explain.lp"
+    lp.write_text(data.draw(mutated(lp.read_text())))
+    code, out, err = run(capsys, "check", str(folder))
+    clear(code, out, err, allowed=(0, 1))
+
+
+@CASES
+@given(data=st.data())
 def test_a_broken_problem_file_is_an_error_or_a_plan(tmp_path_factory, capsys, sussman, data):
     problem = tmp_path_factory.mktemp("problem") / "p.pl"
     problem.write_text(data.draw(mutated(sussman)))
@@ -121,11 +132,31 @@ def test_a_bad_plan_limit_is_a_usage_error(capsys, option, value):
 @CASES
 @given(option=st.sampled_from(["--cycles", "--seed", "--act-wait"]), value=NUMBERS)
 def test_a_bad_run_option_is_a_usage_error(capsys, option, value):
+    assume(not (option == "--cycles" and _number(value) > 50))     # a long run, as asked: not bad input
+    assume(not (option == "--act-wait" and _number(value) > 1))    # (it would wait)
     code, out, err = run(capsys, "run", "--cycles", "3", option, value)
     clear(code, out, err)
     if code == 0 and option != "--seed":
         number = float(value)
         assert math.isfinite(number) and number >= 0, (option, value)
+
+
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        return math.nan
+
+
+@CASES
+@given(name=st.sampled_from(["fire_probability", "patience", "history", "fire_prob", "", "=", "x y"]),
+       value=st.one_of(NUMBERS, st.text(max_size=8)))
+def test_a_bad_parameter_value_is_a_usage_error(capsys, name, value):
+    assume(not (name == "patience" and _number(value) > 5))    # (a valid patience: a long wait)
+    code, out, err = run(capsys, "run", "--cycles", "3", "--set", f"{name}={value}")
+    clear(code, out, err)
+    if code != 0:
+        assert err.strip() and len(err.strip().splitlines()) == 1, err
 
 
 ATOMS = st.one_of(st.text(max_size=30), st.builds(lambda a, b: f"{a}({b})", st.sampled_from(

@@ -255,8 +255,8 @@ class Domain:
             raise KbError([Finding("", 0, f"bad atom {_short(text)}: {why}") for text, why in bad])
 
     def check_types(self, problem: "Problem") -> None:
-        """A problem's objects have the type facts its atoms need (`block(b7)` for
-        `on(b7,b5)`), else a KbError names them: planned for without them, the problem
+        """Every object a problem's atoms use in a typed place has a type fact (`room(r1)`
+        for `at(p,r1)`), else a KbError names them: planned for without them, the problem
         would get a plan that checking it then refuses."""
         self.set_state(problem.init)               # remembered: planning it costs nothing more
         missing = prolog.once("kb_untyped(M, X)", M=self.module)["X"]

@@ -246,6 +246,7 @@ checked(Kind, M, Text, Result) :-
 %   atom_problem(+M, +T, -Why): T is not a ground atom of a declared predicate.
 
 atom_problem(_, T, "not an atom") :- \+ callable(T), !.
+atom_problem(_, T, "not an atom (a name with empty brackets)") :- compound(T), compound_name_arity(T, _, 0), !.
 atom_problem(_, T, "not ground") :- \+ ground(T), !.
 atom_problem(M, T, Why) :-
     functor(T, N, A),
