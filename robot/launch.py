@@ -27,6 +27,7 @@ import re
 import subprocess
 import sys
 import tempfile
+import time
 from dataclasses import dataclass, fields
 
 from midca.errors import UsageError
@@ -147,48 +148,65 @@ def connect(options: NodeOptions | None = None):
 
     With `options`, the node is started here as `midca robot sim` (a child process, with
     midca's ROS 2 environment) and stopped on exit; without, it is one already running on
-    the ROS 2 network this process is set up for.  When the connection is lost because the
-    node exited, the RobotLost error says so, with the last line the node wrote on its
-    standard error.
+    the ROS 2 network this process is set up for.  Before it starts a node, the link listens
+    HEAR_FIRST seconds: another run's robot node on the domain is a RobotConflict then,
+    before a second node could take (or refuse) that run's skills.  When the connection is
+    lost because the node exited, the RobotLost error says so, with the last line the node
+    wrote on its standard error.
     """
     from midca.robot import ros
     from midca.robot.trust import new_run
     from midca.robot.world import RobotLink, RobotLost
     ros.check()                              # before any process starts
-    child, run, keep = None, None, None
-    with tempfile.TemporaryFile("w+") as log:
-        if options is not None:
-            run = new_run()
-            give, keep = os.pipe()           # both ends not inherited: only `give` is passed
-            try:
-                options = dataclasses.replace(options, run=run, parent_fd=give)
-                child = subprocess.Popen([sys.executable, "-m", "midca", *options.to_argv()],
-                                         stdout=subprocess.DEVNULL, stderr=log, pass_fds=(give,),
-                                         env=ros.child_environment())
-            except BaseException:
-                os.close(keep)
-                raise
-            finally:
-                os.close(give)
+    child, keep = None, None
+    run = new_run() if options is not None else None
+    with tempfile.TemporaryFile("w+") as log, ros.started() as context:
+        link = RobotLink(context, run=run)
         try:
-            with ros.started() as context:
-                link = RobotLink(context, run=run)
+            if options is not None:
+                _no_other_node(link)
+                give, keep = os.pipe()       # both ends not inherited: only `give` is passed
                 try:
-                    yield link, NodeProcess(child)
-                except RobotLost as e:
-                    if child is None or child.poll() is None:
-                        raise
-                    log.seek(0)
-                    said = [line for line in log.read().splitlines() if line.strip()][-1:]
-                    raise RobotLost(f"{e} (the robot node exited with code {child.returncode}"
-                                    + (f": {said[0]}" if said else "") + ")") from None
+                    options = dataclasses.replace(options, run=run, parent_fd=give)
+                    child = subprocess.Popen([sys.executable, "-m", "midca", *options.to_argv()],
+                                             stdout=subprocess.DEVNULL, stderr=log, pass_fds=(give,),
+                                             env=ros.child_environment())
                 finally:
-                    link.close()
+                    os.close(give)
+            try:
+                yield link, NodeProcess(child)
+            except RobotLost as e:
+                if child is None or child.poll() is None:
+                    raise
+                log.seek(0)
+                said = [line for line in log.read().splitlines() if line.strip()][-1:]
+                raise RobotLost(f"{e} (the robot node exited with code {child.returncode}"
+                                + (f": {said[0]}" if said else "") + ")") from None
         finally:
+            link.close()
             if child is not None:
                 _stop(child)
             if keep is not None:
                 os.close(keep)
+
+
+def _no_other_node(link) -> None:
+    """Listen HEAR_FIRST seconds; RobotConflict if another run's robot node is heard.  Its
+    views say so, not the ROS 2 graph: a node killed a moment ago stays listed there until
+    its lease ends (some 20 s), and would keep a new run from starting."""
+    from midca.robot.trust import short
+    from midca.robot.world import HEAR_FIRST, RobotConflict, domain_id
+    until = time.monotonic() + HEAR_FIRST
+    others: list[str] = []
+    while time.monotonic() < until and not others:       # a node's views name its run
+        link.spin(0.1)
+        others = sorted({m.run or "(none)" for m in link.arrived if m.run != link.run})
+    if others:
+        raise RobotConflict(f"another robot node is on ROS_DOMAIN_ID={domain_id()} (run "
+                                f"{', '.join(short(o) for o in others)}; this run is {link.run}): two "
+                                "runs on one domain would take each other's skills; stop the other run, "
+                                "or give this one a ROS_DOMAIN_ID of its own")
+    link.arrived.clear()
 
 
 class NodeProcess:

@@ -21,7 +21,12 @@ MIDCA = Path(sys.executable).with_name("midca")      # the console script of thi
 # The tests' ROS 2 traffic: a domain of this run's own (not midca's default 42, where a
 # user's robot may be), on loopback, whatever the caller's environment says.  Set before
 # anything starts rclpy, so every robot node and agent the tests start inherits it.
-os.environ["ROS_DOMAIN_ID"] = str(1 + os.getpid() % 40)          # 1..40
+# Under pytest-xdist (scripts/test runs the suite on two workers) each worker takes a
+# domain of its own beside its siblings': its number among them, the run's from the
+# controller's pid.
+_WORKER = os.environ.get("PYTEST_XDIST_WORKER", "")
+_RUN = os.getppid() if _WORKER else os.getpid()
+os.environ["ROS_DOMAIN_ID"] = str(1 + _RUN % 25 * 4 + int(_WORKER[2:] or 0) % 4)   # 1..100
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 _ROS_PARTS = ("rclpy", "sensor_msgs", "baxter_core_msgs", "midca_msgs")
 ROS_MISSING = ", ".join(m for m in _ROS_PARTS if importlib.util.find_spec(m) is None)

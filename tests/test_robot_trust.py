@@ -454,9 +454,8 @@ def test_an_agent_refuses_to_start_beside_a_robot_node_of_another_run(tmp_path):
 
 @needs_ros
 def test_a_second_run_on_the_domain_refuses_to_start_and_the_first_scores_as_alone(tmp_path):
-    # The second run's node comes and goes while the first works: the first takes none of
-    # its views, its skills are refused there (the first's own node takes them), and the
-    # result requests the second node answers for goals it does not know are asked again.
+    # The second run hears the first's node before it starts a node of its own, and stops:
+    # no second node ever serves (or refuses) the first run's skills.
     import json
     first_dir = tmp_path / "first"
     first_dir.mkdir()
