@@ -295,12 +295,24 @@ def time_limit(default: float) -> float:
 
 # --- ASP grounding that may never end ----------------------------------------------------------
 
+_GROWING: dict[tuple, list] = {}      # the files (path, size, time) -> their growing rules
+
+
 def growing_rules(paths) -> list:
     """The rules of the ASP files `paths` that make a new term for their head from a body atom
     whose predicate depends on the head's own: `p(X+1) :- p(X).`, or `q(f(X)) :- r(X).` where
     r depends on q.  Grounding such recursion may never end; a bound in the body (`X < 10`)
     may stop it, which only grounding tells.  One `Finding` a rule, at its file and line;
-    none for files that do not parse (grounding them says why)."""
+    none for files that do not parse (grounding them says why).  Remembered for files
+    unchanged since (each run of an experiment loads the domain again: parsing its files
+    took 0.09 s a run)."""
+    key = tuple((str(p), st.st_size, st.st_mtime_ns) for p in paths for st in [os.stat(p)])
+    if key not in _GROWING:
+        _GROWING[key] = _growing_rules(paths)
+    return list(_GROWING[key])
+
+
+def _growing_rules(paths) -> list:
     import clingo.ast as ast
     from midca.errors import Finding
     rules: list[tuple[set, set, object]] = []            # growing heads, body atoms, the rule
