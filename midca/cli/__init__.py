@@ -18,12 +18,12 @@ import sys
 from midca import __version__
 from midca import interrupt
 from midca.cli import (check, console, doctor, experiment, explain, gen, learn, plan, robot, ros, run,
-                       trace, validate)
+                       trace, validate, view)
 from midca.errors import KbError, MidcaError
 from midca.logic.prolog import PrologUnavailable
 
 VERBS = {m.__name__.rpartition(".")[2]: m
-         for m in (run, console, trace, robot, ros, experiment, plan, validate, check, explain, learn, gen,
+         for m in (run, console, trace, view, robot, ros, experiment, plan, validate, check, explain, learn, gen,
                    doctor)}
 VERBS["import"] = __import__("midca.cli.import_", fromlist=["run"])   # `import` is a keyword: no module is named so
 
