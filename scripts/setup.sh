@@ -7,7 +7,7 @@
 #
 #   scripts/setup.sh            # set up to run midca (used by scripts/run)
 #   scripts/setup.sh --tests    # and what the tests need too (used by scripts/test):
-#                               # the full Baxter model and a virtual display
+#                               # the full Baxter model, a virtual display and chromium
 #   MIDCA_PYTHON=python3.12 scripts/setup.sh
 set -euo pipefail
 
@@ -197,9 +197,11 @@ if [ -n "$stale" ] || [ "$(cat "$ifaces_stamp" 2>/dev/null || true)" != "$ifaces
     echo "$ifaces_want" > "$ifaces_stamp"
 fi
 
-# The tests open the simulation's window on a virtual X display.
+# The tests open the simulation's window on a virtual X display, and the run viewer's
+# pages in a headless Chromium (Debian's package).
 if [ -n "$for_tests" ]; then
     command -v xvfb-run >/dev/null && command -v xauth >/dev/null || apt_install xvfb xauth
+    command -v chromium >/dev/null || apt_install chromium
 fi
 # Where the package finds its SWI-Prolog at run time, without sourcing anything.
 echo "$swi_home" > "$venv/midca-swi-home"
