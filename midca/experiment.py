@@ -104,6 +104,9 @@ def one_run(job: tuple) -> dict:
 
 ENGINES = ("dask", "pool")
 CONNECT_SECONDS = 10.0     # to reach a Dask scheduler, and for it to have a worker
+# A local cluster's workers do not sample their stacks every 10 ms for Dask's dashboard
+# (there is none): that sampling cost each run milliseconds.
+LOCAL_WORKERS = {"distributed.worker.profile.enabled": False}
 
 
 class ClusterError(MidcaError):
@@ -158,6 +161,7 @@ def _dask_runs(grid: list[tuple], jobs: int, scheduler: str | None, connect_seco
     """The rows of the grid's runs as they finish on a Dask cluster: the one at
     `scheduler`, or a local one started here and closed at the end (or at Ctrl-C)."""
     import logging
+    import dask
     from distributed import Client, LocalCluster, as_completed
     logging.getLogger("distributed").setLevel(logging.CRITICAL)   # a worker's death is handled, not news
     cluster = client = None
@@ -165,16 +169,18 @@ def _dask_runs(grid: list[tuple], jobs: int, scheduler: str | None, connect_seco
         if scheduler:
             client = _connect(scheduler, connect_seconds)
         else:
-            cluster = LocalCluster(host="127.0.0.1", scheduler_port=0, n_workers=max(1, min(jobs, len(grid))),
-                                   threads_per_worker=1, processes=True, dashboard_address=None,
-                                   silence_logs=logging.CRITICAL)
+            with dask.config.set(LOCAL_WORKERS):       # kept by the nannies for restarts too
+                cluster = LocalCluster(host="127.0.0.1", scheduler_port=0, n_workers=max(1, min(jobs, len(grid))),
+                                       threads_per_worker=1, processes=True, dashboard_address=None,
+                                       silence_logs=logging.CRITICAL)
             client = Client(cluster)
         # pure=False: each submission its own task, even of runs another client asked for
         futures = client.map(_worker_run, grid, trust=trusting(), pure=False)
-        finished = as_completed(futures, with_results=True)
+        finished = as_completed(futures)
         del futures                                   # a run's result is let go once written
-        for _, row in finished:
-            yield row
+        for batch in finished.batches():              # those finished meanwhile: one gather
+            yield from client.gather(batch)
+            del batch
     except BaseException:
         if cluster is not None:                       # Ctrl-C: end the local workers at once
             _kill_local_workers(cluster)

@@ -111,14 +111,14 @@ def test_figure_4_on_a_cluster_of_two_workers_one_killed_mid_sweep(cluster, tmp_
 
 
 def test_an_interrupted_experiment_resumes_with_the_runs_it_lacks(tmp_path):
-    grid = ["experiment", "gridworld", "wind", "--seeds", "2", "--cycles", "20"]
+    grid = ["experiment", "gridworld", "wind", "--seeds", "1", "--cycles", "20"]
     sweep = subprocess.Popen([str(MIDCA), *grid, "--jobs", "2", "--out", "out"], cwd=tmp_path,
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                              start_new_session=True)
     csv_path = tmp_path / "out" / "runs.csv"
     try:
         wait_for(lambda: rows_in(csv_path) >= 3 or sweep.poll() is not None, "three runs")
-        assert sweep.poll() is None and rows_in(csv_path) < 36
+        assert sweep.poll() is None and rows_in(csv_path) < 18
         workers = descendants(sweep.pid)
         assert len([p for p in workers if "python" in p.name()]) >= 2     # the local cluster's workers
         os.killpg(sweep.pid, signal.SIGINT)             # Ctrl-C, as a terminal sends it: to them all
@@ -130,14 +130,14 @@ def test_an_interrupted_experiment_resumes_with_the_runs_it_lacks(tmp_path):
     assert "Traceback" not in stderr
     wait_for(lambda: not alive(workers), "the workers to end", 10)        # no orphans
     before = csv_path.read_text().splitlines()
-    assert 3 <= len(before) - 1 < 36
+    assert 3 <= len(before) - 1 < 18
 
     again = midca(*grid, "--out", "out", cwd=tmp_path)
     assert again.returncode == 2 and "exists; not overwriting it" in again.stderr
     resumed = midca(*grid, "--jobs", "2", "--out", "out", "--resume", cwd=tmp_path, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
     after = csv_path.read_text().splitlines()
-    assert after[0] == before[0] and len(after) == 1 + 36
+    assert after[0] == before[0] and len(after) == 1 + 18
     assert set(before) <= set(after)                    # the runs already done were kept, not re-run
     clean = midca(*grid, "--jobs", "1", "--out", "clean", cwd=tmp_path, timeout=300)
     assert clean.returncode == 0, clean.stderr
