@@ -19,8 +19,8 @@ DESCRIPTION = (HELP + ". The runs go to a local Dask cluster (--jobs worker proc
                "--resume runs only those the CSV lacks.")
 EXAMPLES = ["midca experiment gridworld wind",
             "midca experiment gridworld wind --seeds 3 --jobs 2 --out results/",
-            "midca experiment arsonist fire --scheduler tcp://10.0.0.5:8786",
-            "midca experiment arsonist fire --out results/ --resume"]
+            "midca experiment gridworld wind --scheduler tcp://10.0.0.5:8786",
+            "midca experiment gridworld wind --out results/ --resume"]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
