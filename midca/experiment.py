@@ -69,9 +69,9 @@ class Experiment:
                    r.get("y_label", ""), r.get("figure", f"{name}.png"))
 
     def jobs(self, seeds: int, cycles: int, meta: bool) -> list[tuple]:
-        return [(self.domain_spec(), s, self.parameter, v, seed, cycles, meta)
+        domain = self.domain_spec()
+        return [(domain, s, self.parameter, v, seed, cycles, meta)
                 for v in self.values for s in self.strategies for seed in range(seeds)]
-
 
     def domain_spec(self) -> str:
         """How a worker finds the domain: by name if it ships with midca (a worker on
@@ -104,8 +104,8 @@ def one_run(job: tuple) -> dict:
 
 ENGINES = ("dask", "pool")
 CONNECT_SECONDS = 10.0     # to reach a Dask scheduler, and for it to have a worker
-# A local cluster's workers do not sample their stacks every 10 ms for Dask's dashboard
-# (there is none): that sampling cost each run milliseconds.
+# A local cluster's workers do not sample their stacks every 10 ms for Dask's dashboard:
+# there is none, and the sampling thread would only take time from the runs.
 LOCAL_WORKERS = {"distributed.worker.profile.enabled": False}
 
 
