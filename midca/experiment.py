@@ -222,9 +222,23 @@ def _kill_local_workers(cluster) -> None:
                 os.kill(pid, signal.SIGKILL)
 
 
+_RUNNER = None     # the one thread of a Dask worker's process that runs the agent
+
+
 def _worker_run(job: tuple, trust: bool) -> dict:
-    """One run on a Dask worker, trusting the domain as the user who asked for it does
-    (a worker on another machine does not have their environment)."""
+    """One run on a Dask worker, in the one thread of the process that ever runs midca
+    (SWI-Prolog's time limits crash a process whose Prolog two Python threads use, and
+    a worker may have several threads: `dask worker --nthreads 4`)."""
+    global _RUNNER
+    if _RUNNER is None:
+        from concurrent.futures import ThreadPoolExecutor
+        _RUNNER = ThreadPoolExecutor(1, thread_name_prefix="midca-run")
+    return _RUNNER.submit(_trusted_run, job, trust).result()
+
+
+def _trusted_run(job: tuple, trust: bool) -> dict:
+    """One run, trusting the domain as the user who asked for it does (a worker on
+    another machine does not have their environment)."""
     before = os.environ.get(TRUST)
     os.environ[TRUST] = "1" if trust else ""
     try:
