@@ -241,6 +241,8 @@ def test_an_experiment_a_domain_declares_runs_its_grid(tmp_path):
     assert rows[0] == "strategy,wind_probability,seed,score,visits,gusts,sinkings,cycles,seconds"
     assert len(rows) == 1 + 6 * 3                       # 6 values, 3 strategies, 1 seed
     assert (tmp_path / "out" / "wind.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    report = (tmp_path / "out" / "report.html").read_text()    # drawn and checked in test_view.py
+    assert report.startswith("<!DOCTYPE html>") and report.count("±") >= 6 * 3
     lines = r.stdout.splitlines()
     assert lines[0].startswith("Visits to the corners as a function of the wind: mean visits")
     assert lines[1].split() == ["wind_probability", "exogenous", "statistical", "gda"]

@@ -43,6 +43,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from midca import experiment
+    from midca.report import write_report
     exp = experiment.Experiment.load(args.domain, args.name)
     seeds = exp.seeds if args.seeds is None else args.seeds
     cycles = exp.cycles if args.cycles is None else args.cycles
@@ -53,9 +54,9 @@ def run(args: argparse.Namespace) -> int:
     if seeds < 1 or jobs < 1 or cycles < 1:
         raise UsageError("--seeds, --jobs and --cycles must be at least 1")
     out = Path(args.out or f"{exp.name}-experiment")
-    csv_path, png_path = out / "runs.csv", out / exp.figure
+    csv_path, png_path, html_path = out / "runs.csv", out / exp.figure, out / "report.html"
     if not args.resume:
-        for p in (csv_path, png_path):
+        for p in (csv_path, png_path, html_path):
             if p.exists():
                 raise UsageError(f"{p} exists; not overwriting it (choose another --out, or --resume)")
     out.mkdir(parents=True, exist_ok=True)
@@ -67,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     seconds = time.perf_counter() - started
     cells = experiment.table(results, exp)
     experiment.plot(cells, png_path, exp, cycles)
-    # The results are finished here: runs.csv (in grid order) and the figure are written.
+    write_report(results, exp, csv_path, png_path, html_path, force=args.resume)
     print(f"{exp.title}: mean {exp.metric} ± sd over {seeds} seeds, {cycles} cycles, by {exp.parameter}")
     xs = sorted({x for _, x in cells})
     table.show([exp.parameter, *exp.strategies],
@@ -76,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
                right=range(len(exp.strategies) + 1))
     where = (f"the Dask cluster at {scheduler}" if scheduler
              else f"{jobs} local Dask workers" if args.engine == "dask" else f"{jobs} processes")
-    print(f"{total} runs in {seconds:.1f} s on {where}; wrote {csv_path} and {png_path}")
+    print(f"{total} runs in {seconds:.1f} s on {where}; wrote {csv_path}, {png_path} and {html_path}")
     return 0
 
 
