@@ -201,9 +201,8 @@ def test_the_experiment_report(tmp_path):
     from midca import experiment
     from midca.report import write_report
     exp = experiment.Experiment.load("gridworld", "wind")
-    rows = experiment.run_grid(exp, 1, 2, 3, True)
     csv_path, png_path, html = tmp_path / "runs.csv", tmp_path / exp.figure, tmp_path / "report.html"
-    experiment.write_csv(rows, csv_path)
+    rows = experiment.run_grid(exp, 1, 3, True, csv_path, engine="pool", jobs=2)
     experiment.plot(experiment.table(rows, exp), png_path, exp, 3)
     write_report(rows, exp, csv_path, png_path, html)
     with pytest.raises(Exception, match="exists"):
