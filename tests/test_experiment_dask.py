@@ -126,7 +126,8 @@ def test_an_interrupted_experiment_resumes_with_the_runs_it_lacks(tmp_path):
     finally:
         if sweep.poll() is None:
             os.killpg(sweep.pid, signal.SIGKILL)
-    assert code == 130 and stderr.rstrip().endswith("midca: interrupted"), stderr
+    # (the progress bar may redraw after the line, while the process ends)
+    assert code == 130 and "midca: interrupted" in stderr.splitlines(), (code, stderr[-500:])
     assert "Traceback" not in stderr
     wait_for(lambda: not alive(workers), "the workers to end", 10)        # no orphans
     before = csv_path.read_text().splitlines()
