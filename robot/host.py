@@ -14,22 +14,30 @@ import sys
 import time
 
 
+_display_kept = None      # the probe's connection, held for the life of the process
+
+
 def check_display() -> None:
-    """Raise GuiUnavailable unless an X display answers (PyBullet's GUI would exit the process)."""
+    """Raise GuiUnavailable unless an X display answers (PyBullet's GUI would exit the process).
+
+    The probe's connection is kept open: an X server resets when its last client leaves
+    (xvfb-run's does), and PyBullet connecting during that reset is refused."""
+    global _display_kept
     if not os.environ.get("DISPLAY"):
         raise GuiUnavailable("--gui needs a display, and DISPLAY is not set "
                              "(on a machine without one: xvfb-run -a midca ...)")
+    if _display_kept is not None:
+        return
     lib = ctypes.util.find_library("X11")
     if lib is None:
         raise GuiUnavailable("--gui needs the X11 client library (Debian: apt install libx11-6)")
     x11 = ctypes.CDLL(lib)
     x11.XOpenDisplay.restype = ctypes.c_void_p
     x11.XOpenDisplay.argtypes = [ctypes.c_char_p]
-    x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
     display = x11.XOpenDisplay(None)
     if not display:
         raise GuiUnavailable(f"--gui: cannot open the display {os.environ['DISPLAY']!r}")
-    x11.XCloseDisplay(display)
+    _display_kept = display
 
 
 class GuiUnavailable(RuntimeError):

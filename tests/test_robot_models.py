@@ -5,8 +5,11 @@ import math
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
+import threading
+import time
 
 import pybullet as p
 import pytest
@@ -92,25 +95,58 @@ def test_gui_without_a_display_is_refused_in_one_line(tmp_path):
     assert r.returncode == 2 and "cannot open the display ':97'" in r.stderr
 
 
-@pytest.mark.skipif(shutil.which("xvfb-run") is None,
-                    reason="needs xvfb-run (scripts/setup.sh installs it for the tests)")
-def test_gui_opens_a_pybullet_window_on_a_virtual_display(tmp_path):
-    # xvfb-run -a looks for a free display from 99 by its lock files, which another
-    # machine's X server in the same network namespace (a container's, a chroot's) does
-    # not see: start the search from a number of this process's own.
-    xvfb = ["xvfb-run", "-a", "-n", str(100 + os.getpid() % 800)]
+@pytest.fixture
+def virtual_display():
+    """An Xvfb server of this test's own, yielded once it has said it is ready.
+
+    The display's number is claimed by Xvfb's lock file (a number that is taken makes Xvfb
+    end, and the next is tried), and readiness is Xvfb's SIGUSR1 to its parent, sent when it
+    inherits the signal ignored: no probe connects, as the server resets when its last client
+    leaves and refuses connections meanwhile (the cause of this test's old flakiness, in
+    midca's own display check, which now keeps its connection)."""
+    ready = threading.Event()
+    # Xvfb says so again after each reset: the handler stays until the server has ended.
+    previous = signal.signal(signal.SIGUSR1, lambda *_: ready.set())
+    server = None
+    try:
+        for number in range(100 + os.getpid() % 800, 1000):
+            server = subprocess.Popen(
+                ["sh", "-c", f"trap '' USR1; exec Xvfb :{number} -nolisten tcp "
+                             "-screen 0 1024x768x24"],
+                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            deadline = time.monotonic() + 60
+            while server.poll() is None and not ready.wait(0.05):
+                if time.monotonic() > deadline:
+                    pytest.fail(f"Xvfb at :{number} did not say it was ready within 60 s")
+            if ready.is_set():
+                break
+        else:
+            pytest.fail("no display number from 100 to 999 was free for Xvfb")
+        yield f":{number}"
+    finally:
+        if server is not None:
+            server.terminate()
+            server.wait(timeout=30)
+        signal.signal(signal.SIGUSR1, previous)
+
+
+@pytest.mark.skipif(shutil.which("Xvfb") is None,
+                    reason="needs Xvfb (scripts/setup.sh installs it for the tests)")
+def test_gui_opens_a_pybullet_window_on_a_virtual_display(tmp_path, virtual_display):
+    env = {**os.environ, "DISPLAY": virtual_display}
+    env.pop("XAUTHORITY", None)
     probe = ("from midca.robot.sim import Sim; import pybullet as p\n"
              "with Sim(gui=True) as s:\n"
              "    s.add_block('a', (0.6, 0.1)); s.step(10)\n"
              "    print('method', p.getConnectionInfo(s.client)['connectionMethod'], p.GUI)\n")
-    r = subprocess.run([*xvfb, sys.executable, "-c", probe], capture_output=True,
-                       text=True, cwd=tmp_path, timeout=120)
+    r = subprocess.run([sys.executable, "-c", probe], capture_output=True,
+                       text=True, cwd=tmp_path, env=env, timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]
     line = next(l for l in r.stdout.splitlines() if l.startswith("method"))
     method, gui = line.split()[1:]
     assert method == gui                             # a GUI connection: a window, not DIRECT
-    r = subprocess.run([*xvfb, str(MIDCA), "robot", "sim", "--gui", "--max-seconds", "1"],
-                       capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    r = subprocess.run([str(MIDCA), "robot", "sim", "--gui", "--max-seconds", "1"],
+                       capture_output=True, text=True, cwd=tmp_path, env=env, timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]
     assert "robot: ready (simple model, 4 pieces)" in r.stdout
 
