@@ -361,6 +361,28 @@ def test_a_bad_answer_or_an_endless_rule_of_a_domain_names_the_rule_and_its_line
                                      + ("" if "inferences" not in says else " (a rule that never ends?)")]
 
 
+def test_a_goal_or_a_drawing_whose_rule_never_ends_is_one_line_not_a_hang(domain_copy, tmp_path):
+    """The state's questions (does a goal's literal hold?) and its drawing (stacks/1) run a
+    domain's rules as the cycle's own questions do: bounded, named, one line (exit 1)."""
+    folder = domain_copy("arsonist")
+    edit(folder / "agent.pl", ("scheduled_goal(1, [on(c, b)]).", "scheduled_goal(1, [on(c, b), ready])."))
+    with open(folder / "agent.pl", "a") as f:
+        f.write("ready :- ready.\n")
+    r = midca("run", "--domain", str(folder), "--cycles", "5", cwd=tmp_path)
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert r.stderr.splitlines() == [
+        "domain arsonist: the rules asked whether ready holds did not answer within "
+        "10,000,000 inferences (a rule that never ends?)"]
+    folder = domain_copy("blocksworld")
+    edit(folder / "domain.pl", ("stacks(Stacks) :-\n", "stacks(Stacks) :- stacks(Stacks).\nold_stacks(Stacks) :-\n"))
+    r = midca("plan", str(folder), str(folder / "problems" / "sussman.pl"), cwd=tmp_path)
+    assert r.returncode == 1, r.stdout + r.stderr
+    line = line_of(folder / "domain.pl", r"^stacks\(")
+    assert r.stderr.splitlines() == [
+        f"domain blocksworld: stacks/1 at {folder / 'domain.pl'}:{line} did not answer within "
+        "10,000,000 inferences (a rule that never ends?)"]
+
+
 def test_an_agent_closed_leaves_no_prolog_module_behind():
     from midca.logic import prolog
     count = "aggregate_all(count, (current_module(_M), sub_atom(_M, 0, _, _, midca_domain_)), N)"

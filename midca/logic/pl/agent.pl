@@ -33,7 +33,8 @@
 :- use_module(library(yall)).
 :- use_module(midca_pl(source), [collect_findings/2, note/5, source/5]).
 :- use_module(midca_pl(state), [kb_set_state/3]).
-:- use_module(midca_pl(util), [term_text/2, text_term/2, message_text/2, rule_inferences/1]).
+:- use_module(midca_pl(util), [term_text/2, text_term/2, message_text/2]).
+:- use_module(midca_pl(limits), [call_rule/3, rule_place/3]).
 
 /** <module> The agent's vocabulary: goals, evaluation and parameters, with defaults
 
@@ -47,39 +48,15 @@ and go back as texts.  The state is set first, so that a domain's rules see
 the state they are about.  An error raised inside a domain's own rule is
 rethrown as `error(midca_rule(Pred, Place, Message), _)`, whose message
 names the rule and its file and line, so that no raw Prolog error reaches
-a user; so are an answer of the wrong kind and a rule that does not end
-(user/3, answer/4).
+a user; so are an answer of the wrong kind (answer/4) and a rule that does
+not end (limits.pl's call_rule/3).
 */
 
 %   What a domain's rule did wrong, named with the rule and where it is.
 :- multifile prolog:message//1.
-prolog:message(error(midca_rule(PI, Place, Text), _)) -->
-    [ '~w~w raised an error: ~w'-[PI, Place, Text] ].
-prolog:message(error(midca_endless(PI, Place, Max), _)) -->
-    [ '~w~w did not answer within ~D inferences (a rule that never ends?)'-[PI, Place, Max] ].
 prolog:message(error(midca_answer(PI, Place, Value, Type), _)) -->
     { answer_text(Value, Text), expected(Type, Expected) },
     [ '~w~w answered ~w where ~w was expected'-[PI, Place, Text, Expected] ].
-
-%   user(+Module, +PI, :Goal): call a domain's rule Goal, bounded by
-%   rule_inferences/1; an error becomes midca_rule/3, a rule that does not
-%   end midca_endless/3, both naming the rule and where it is.
-user(M, PI, Goal) :-
-    rule_inferences(Max),
-    catch(call_with_inference_limit(M:Goal, Max, R), E, rule_error(M, PI, E)),
-    (   R == inference_limit_exceeded
-    ->  rule_place(M, PI, Place),
-        throw(error(midca_endless(PI, Place, Max), _))
-    ;   true
-    ).
-
-rule_error(M, PI, E) :-
-    (   E = error(midca_endless(_, _, _), _)
-    ->  throw(E)
-    ;   message_text(E, Text),
-        rule_place(M, PI, Place),
-        throw(error(midca_rule(PI, Place, Text), _))
-    ).
 
 %   answer(+M, +PI, +Value, +Type): Value, a domain's rule's answer, is of
 %   Type (library(error)'s types), else an error names the rule.
@@ -88,14 +65,6 @@ answer(M, PI, Value, Type) :-
     ->  true
     ;   rule_place(M, PI, Place),
         throw(error(midca_answer(PI, Place, Value, Type), _))
-    ).
-
-%   rule_place(+M, +PI, -Place): " at File:Line" of the rule's first clause, or "".
-rule_place(M, Name/Arity, Place) :-
-    functor(H, Name, Arity),
-    (   source(M, C, File, Line, _), ( C = (H :- _) ; C = H ), !
-    ->  format(string(Place), " at ~w:~w", [File, Line])
-    ;   Place = ""
     ).
 
 answer_text(Value, Text) :-
@@ -137,13 +106,13 @@ goal_terms(Texts, Terms) :-
 
 agent_schedule(M, Goals, Repeats) :-
     (   defines(M, scheduled_goal/2)
-    ->  findall(N-G, user(M, scheduled_goal/2, scheduled_goal(N, G)), Pairs0),
+    ->  findall(N-G, call_rule(M, scheduled_goal/2, scheduled_goal(N, G)), Pairs0),
         keysort(Pairs0, Pairs),
         pairs_values_checked(M, Pairs, Goals0),
         maplist(texts, Goals0, Goals)
     ;   Goals = []
     ),
-    (   defines(M, schedule/1), user(M, schedule/1, schedule(repeat)) -> Repeats = true
+    (   defines(M, schedule/1), call_rule(M, schedule/1, schedule(repeat)) -> Repeats = true
     ;   Repeats = false
     ).
 
@@ -160,7 +129,7 @@ pairs_values_checked(M, [_-G|Ps], [G|Gs]) :-
 agent_exogenous(M, State, Cycle, Goals) :-
     (   defines(M, exogenous_goal/2)
     ->  kb_set_state(M, State, _),
-        findall(Texts, ( user(M, exogenous_goal/2, exogenous_goal(Cycle, G)),
+        findall(Texts, ( call_rule(M, exogenous_goal/2, exogenous_goal(Cycle, G)),
                          answer(M, exogenous_goal/2, G, list(callable)), texts(G, Texts) ), Goals0),
         list_to_set(Goals0, Goals)
     ;   Goals = []
@@ -174,7 +143,7 @@ agent_exogenous(M, State, Cycle, Goals) :-
 agent_learned(M, State, Goals) :-
     (   defines(M, learned_goal/1)
     ->  kb_set_state(M, State, _),
-        findall([T], ( user(M, learned_goal/1, learned_goal(G)), term_text(G, T) ), Goals0),
+        findall([T], ( call_rule(M, learned_goal/1, learned_goal(G)), term_text(G, T) ), Goals0),
         list_to_set(Goals0, Goals)
     ;   Goals = []
     ).
@@ -195,7 +164,7 @@ goal_function(M, State, Goal, Name, Type, Default, Value) :-
     (   defines(M, Name/2)
     ->  kb_set_state(M, State, _),
         goal_terms(Goal, G),
-        (   user(M, Name/2, Head) -> answer(M, Name/2, V, Type), Value = V ; Value = Default )
+        (   call_rule(M, Name/2, Head) -> answer(M, Name/2, V, Type), Value = V ; Value = Default )
     ;   Value = Default
     ).
 
@@ -208,7 +177,7 @@ agent_weaker(M, State, Goal, Weaker) :-
     defines(M, weaker_goal/2),
     kb_set_state(M, State, _),
     goal_terms(Goal, G),
-    user(M, weaker_goal/2, weaker_goal(G, W)),
+    call_rule(M, weaker_goal/2, weaker_goal(G, W)),
     !,
     answer(M, weaker_goal/2, W, list(callable)),
     texts(W, Weaker).
@@ -223,12 +192,12 @@ agent_weaker(M, State, Goal, Weaker) :-
 agent_strategies(M, Strategies, Default) :-
     findall(N-S, builtin_strategy(N, S), Builtin),
     (   defines(M, strategy/2)
-    ->  findall(N-S, user(M, strategy/2, strategy(N, S)), Own)
+    ->  findall(N-S, call_rule(M, strategy/2, strategy(N, S)), Own)
     ;   Own = []
     ),
     exclude(redefined(Own), Builtin, Kept),
     append(Kept, Own, Strategies),
-    (   defines(M, default_strategy/1), user(M, default_strategy/1, default_strategy(D))
+    (   defines(M, default_strategy/1), call_rule(M, default_strategy/1, default_strategy(D))
     ->  Default = D
     ;   Default = gda
     ).
@@ -261,7 +230,7 @@ agent_achieved_effects(M, State, Goal, Deletes, Adds) :-
     (   defines(M, achieved_effects/3)
     ->  kb_set_state(M, State, _),
         goal_terms(Goal, G),
-        (   user(M, achieved_effects/3, achieved_effects(G, D, A))
+        (   call_rule(M, achieved_effects/3, achieved_effects(G, D, A))
         ->  answer(M, achieved_effects/3, D, list(callable)),
             answer(M, achieved_effects/3, A, list(callable)),
             texts(D, Deletes), texts(A, Adds)
@@ -298,7 +267,7 @@ agent_counted(M, State, Kind0, Subject, Names) :-
     ->  kb_set_state(M, State, _),
         (   Kind == achieved -> goal_terms(Subject, S) ; text_term(Subject, S) ),
         What =.. [Kind, S],
-        findall(N, user(M, tally/2, tally(N, What)), Names0),
+        findall(N, call_rule(M, tally/2, tally(N, What)), Names0),
         list_to_set(Names0, Names)
     ;   Names = []
     ).
@@ -376,7 +345,7 @@ coerce(_, V, V).
 agent_chances(M, State, Cycle, Chances) :-
     (   defines(M, chance/3)
     ->  kb_set_state(M, State, _),
-        findall(P-Texts, ( user(M, chance/3, chance(Cycle, P, Es)),
+        findall(P-Texts, ( call_rule(M, chance/3, chance(Cycle, P, Es)),
                            answer(M, chance/3, P, between(0.0, 1.0)),
                            answer(M, chance/3, Es, list(callable)), texts(Es, Texts) ), Chances)
     ;   Chances = []
@@ -455,7 +424,7 @@ robot_unseen(M, State, Kept) :-
 
 unseen(M, Text) :-
     text_term(Text, A),
-    \+ user(M, perceivable/1, perceivable(A)).
+    \+ call_rule(M, perceivable/1, perceivable(A)).
 
 %!  robot_perceived(+Module, +State, +Poses, +Held, -Atoms) is det.
 %
@@ -468,7 +437,7 @@ robot_perceived(M, State, Poses0, Held0, Atoms) :-
     kb_set_state(M, State, _),
     maplist([[N0, X, Y, Z], pose(N, X, Y, Z)]>>atom_of(N0, N), Poses0, Poses),
     maplist(atom_of, Held0, Held),
-    (   user(M, perceived/3, perceived(Poses, Held, Atoms0)) -> true
+    (   call_rule(M, perceived/3, perceived(Poses, Held, Atoms0)) -> true
     ;   Atoms0 = []
     ),
     texts(Atoms0, Atoms).
@@ -483,7 +452,7 @@ robot_skills_of(M, State, Action, Skills) :-
     (   defines(M, robot_skills/2)
     ->  kb_set_state(M, State, _),
         text_term(Action, A),
-        (   user(M, robot_skills/2, robot_skills(A, Skills0))
+        (   call_rule(M, robot_skills/2, robot_skills(A, Skills0))
         ->  maplist([[N, Args0], [NT, Args]]>>(term_text(N, NT), maplist(term_text, Args0, Args)),
                     Skills0, Skills)
         ;   Skills = []
@@ -501,7 +470,7 @@ robot_pieces(M, State, Pieces) :-
     (   defines(M, robot_piece/5)
     ->  kb_set_state(M, State, _),
         findall([NT, ST, W, H, CT],
-                ( user(M, robot_piece/5, robot_piece(N, S, W, H, C)),
+                ( call_rule(M, robot_piece/5, robot_piece(N, S, W, H, C)),
                   term_text(N, NT), term_text(S, ST), term_text(C, CT) ), Pieces)
     ;   Pieces = []
     ).

@@ -15,8 +15,9 @@
 :- use_module(midca_pl(compile), [domain_action/6]).
 :- use_module(midca_pl(state), [kb_set_state/3, kb_state/2, apply_effects/3, fluent/2]).
 :- use_module(midca_pl(store), [with_store/4, store_apply/2]).
-:- use_module(midca_pl(util), [term_text/2, text_term/2, pi_list/2, message_text/2, rule_inferences/1,
+:- use_module(midca_pl(util), [term_text/2, text_term/2, pi_list/2, message_text/2,
                                 with_lean_stacks/1, release_stacks/0]).
+:- use_module(midca_pl(limits), [with_inference_limit/3]).
 :- set_prolog_flag(optimise, true).      % arithmetic compiled inline (this file only)
 
 /** <module> γ: what actions and events do to a state, and what holds in it
@@ -220,15 +221,14 @@ first_failing(M, [L|Ls], Failing) :-
 
 %   holds(+M, :Goal, +About): Goal (a literal, or an operator's or event's
 %   preconditions) holds in M; a domain's rule that raises an error makes
-%   it not hold, one that does not end within rule_inferences/1 raises
-%   midca_endless_goal/2, which names About.
+%   it not hold, one that does not end within with_inference_limit/3's
+%   bound raises midca_endless_goal/2, which names About.
 holds(M, Goal, About) :-
-    rule_inferences(Max),
-    catch(call_with_inference_limit(M:Goal, Max, R), E, endless_or_fail(E)),
-    (   R == inference_limit_exceeded
+    catch(with_inference_limit(M:Goal, Max, Exceeded), E, endless_or_fail(E)),
+    (   Exceeded == true
     ->  (   About = preconditions(A)
-        ->  term_text(A, T), format(string(Text), "the preconditions of ~w", [T])
-        ;   term_text(About, Text)
+        ->  term_text(A, T), format(string(Text), "the preconditions of ~w hold", [T])
+        ;   term_text(About, T), format(string(Text), "~w holds", [T])
         ),
         throw(error(midca_endless_goal(Text, Max), _))
     ;   true
@@ -240,7 +240,7 @@ endless_or_fail(E) :-
 
 :- multifile prolog:message//1.
 prolog:message(error(midca_endless_goal(What, Max), _)) -->
-    [ 'the rules asked whether ~w hold did not answer within ~D inferences (a rule that never ends?)'-[What, Max] ].
+    [ 'the rules asked whether ~w did not answer within ~D inferences (a rule that never ends?)'-[What, Max] ].
 
 %!  kb_apply_event(+Module, +State, +Event, -Result) is det.
 %

@@ -5,30 +5,107 @@
             alarm_end/1,                        % +Key
             limit_text/2,                       % +Error, -Text
             where_text/2,                       % +Where, -Text
-            seconds_text/2                      % +Seconds, -Text
+            seconds_text/2,                     % +Seconds, -Text
+            call_rule/3,                        % +Module, +PI, +Goal
+            rule_place/3,                       % +Module, +PI, -Place
+            with_inference_limit/3,             % :Goal, -Max, -Exceeded
+            rule_inferences/1                   % -Max
           ]).
 :- use_module(library(time), [alarm/4, install_alarm/1, remove_alarm/1]).
 :- use_module(library(lists), [member/2]).
 :- use_module(midca_pl(source), [source/5]).
+:- use_module(midca_pl(util), [message_text/2]).
 
-/** <module> A wall-time limit around a call into a domain's rules
+/** <module> Limits around a call into a domain's rules
 
 A domain's rules are someone else's code: an axiom that loops (`p :- p.`)
 or one that takes an hour is called from a precondition, a method or an
 event as readily as one that answers at once.  Every call of midca's that
-runs a domain's rules (the HTN search, grounding for ASP, checking a plan,
-grounding events for the explainer) runs inside with_time_limit/3, so that
-it ends at its limit however the rules behave.  When the limit is reached
-the error says which rule of the domain was running, and where it is
-written, as the innermost frame of the stack that belongs to the domain:
+runs a domain's rules is bounded here, in one of two ways:
+
+  - by wall time, with_time_limit/3, where the user gives a budget
+    (`--max-seconds`): the HTN search, grounding for ASP, checking a plan,
+    grounding events for the explainer.  When the limit is reached the
+    error says which rule of the domain was running, and where it is
+    written, as the innermost frame of the stack that belongs to the
+    domain:
 
 ```
 ?- with_time_limit(1, M, M:spins(a)).
 ERROR: limit reached: wall time (1 s), in spins/1 (domain.pl:10)
 ```
+
+  - by inferences, call_rule/3 and with_inference_limit/3, inside the
+    cycle and wherever a state is drawn (a goal's priority, a
+    precondition in the world's transition, a perception rule, stacks/1):
+    counted, not timed, so that a run is the same on any machine and under
+    any load.  The error names the rule and where it is written:
+
+```
+?- call_rule(M, goal_priority/2, goal_priority(G, P)).
+ERROR: goal_priority/2 at agent.pl:23 did not answer within 10,000,000 inferences (a rule that never ends?)
+```
 */
 
-:- meta_predicate with_time_limit(+, +, 0), with_time_limit(+, +, +, 0).
+:- meta_predicate with_time_limit(+, +, 0), with_time_limit(+, +, +, 0),
+                  with_inference_limit(0, -, -).
+
+%!  call_rule(+Module, +PI, +Goal) is nondet.
+%
+%   Call Goal, a domain's rule PI (Name/Arity) in Module, each answer
+%   within rule_inferences/1.  An error it raises becomes
+%   error(midca_rule(PI, Place, Message), _), and a rule stopped at the
+%   limit error(midca_endless(PI, Place, Max), _), Place being where the
+%   rule is written (rule_place/3): no raw Prolog error reaches a user.
+
+call_rule(M, PI, Goal) :-
+    catch(with_inference_limit(M:Goal, Max, Exceeded), E, rule_error(M, PI, E)),
+    (   Exceeded == true
+    ->  rule_place(M, PI, Place),
+        throw(error(midca_endless(PI, Place, Max), _))
+    ;   true
+    ).
+
+rule_error(M, PI, E) :-
+    (   E = error(midca_endless(_, _, _), _)
+    ->  throw(E)
+    ;   message_text(E, Text),
+        rule_place(M, PI, Place),
+        throw(error(midca_rule(PI, Place, Text), _))
+    ).
+
+%!  rule_place(+Module, +PI, -Place) is det.
+%
+%   Place is " at File:Line" of the first clause of PI in Module's source
+%   files, or "" when none is there.
+
+rule_place(M, Name/Arity, Place) :-
+    functor(H, Name, Arity),
+    (   source(M, C, File, Line, _), ( C = (H :- _) ; C = H ), !
+    ->  format(string(Place), " at ~w:~w", [File, Line])
+    ;   Place = ""
+    ).
+
+%!  rule_inferences(-Max) is det.
+%
+%   The inferences one answer of a domain's rule may take inside the cycle
+%   (about a second of CPU on a slow machine).
+
+rule_inferences(10_000_000).
+
+%!  with_inference_limit(:Goal, -Max, -Exceeded) is nondet.
+%
+%   Call Goal, each of its answers within rule_inferences/1 inferences
+%   (Max): Exceeded is false with each answer found within them, and true,
+%   once, when Goal was stopped at the limit.
+
+with_inference_limit(Goal, Max, Exceeded) :-
+    rule_inferences(Max),
+    call_with_inference_limit(Goal, Max, Result),
+    (   Result == inference_limit_exceeded
+    ->  Exceeded = true
+    ;   Exceeded = false
+    ).
 
 %!  with_time_limit(+Seconds, +Module, :Goal) is semidet.
 %
@@ -181,6 +258,10 @@ where_text(in(N/A, File, Line), Text) :-
 
 :- multifile prolog:message//1.
 
+prolog:message(error(midca_rule(PI, Place, Text), _)) -->
+    [ '~w~w raised an error: ~w'-[PI, Place, Text] ].
+prolog:message(error(midca_endless(PI, Place, Max), _)) -->
+    [ '~w~w did not answer within ~D inferences (a rule that never ends?)'-[PI, Place, Max] ].
 prolog:message(midca_limit(time(S), Where)) -->
     { limit_text(midca_limit(time(S), Where), Text) },
     [ 'limit reached: ~w'-[Text] ].

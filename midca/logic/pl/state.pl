@@ -23,6 +23,7 @@
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [member/2, append/3]).
 :- use_module(midca_pl(util), [term_text/2, text_term/2, pi_list/2, message_text/2, release_stacks/0]).
+:- use_module(midca_pl(limits), [call_rule/3]).
 
 /** <module> A domain's state: the facts of its declared predicates
 
@@ -291,12 +292,14 @@ kb_set_goal(M, Text, Count, Errors) :-
 %!  kb_stacks(+Module, +State, -Stacks) is semidet.
 %
 %   Stacks (lists of texts, bottom first) that the domain's stacks/1 draws
-%   State as; fails when the domain has no stacks/1.
+%   State as; fails when the domain has no stacks/1.  The domain's rules
+%   here, as those of kb_picture/4, are bounded by call_rule/3.
 
 kb_stacks(M, State, Stacks) :-
     current_predicate(M:stacks/1),
     kb_set_state(M, State, _),
-    M:stacks(Stacks0),
+    call_rule(M, stacks/1, stacks(Stacks0)),
+    !,
     maplist(maplist(term_text), Stacks0, Stacks).
 
 %!  kb_picture(+Module, +State, -Lines, -Rest) is det.
@@ -307,7 +310,7 @@ kb_stacks(M, State, Stacks) :-
 
 kb_picture(M, State, Lines, Rest) :-
     kb_set_state(M, State, _),
-    (   current_predicate(M:picture/1), M:picture(Lines0)
+    (   current_predicate(M:picture/1), call_rule(M, picture/1, picture(Lines0))
     ->  maplist(term_text_or_string, Lines0, Lines)
     ;   Lines = []
     ),
@@ -318,7 +321,8 @@ kb_picture(M, State, Lines, Rest) :-
 
 pictured(M, Text) :-
     text_term(Text, A),
-    M:pictured(A).
+    call_rule(M, pictured/1, pictured(A)),
+    !.
 
 term_text_or_string(L, S) :-
     (   string(L) -> S = L ; atom(L) -> atom_string(L, S) ; term_text(L, S) ).

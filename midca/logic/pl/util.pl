@@ -5,7 +5,6 @@
             pi_list/2,                          % +PIs, -Text
                                                 % Errors as text
             message_text/2,                     % +Error, -Text
-            rule_inferences/1,                  % -Max
                                                 % Goals
             goal_call/3,                        % +Module, +Goal, -Call
             list_goal/2,                        % +Goals, -Goal
@@ -84,15 +83,6 @@ pi_text(N/A, S) :-
                  /*******************************
                  *        ERRORS AS TEXT        *
                  *******************************/
-
-%!  rule_inferences(-Max) is det.
-%
-%   The inferences one call of a domain's rule may take (about a second of
-%   CPU on a slow machine): a rule that loops ends in an error naming it,
-%   not in a hang.  Counted, not timed, so that a run is the same on any
-%   machine.
-
-rule_inferences(10_000_000).
 
 %!  message_text(+Error, -Text) is det.
 %
