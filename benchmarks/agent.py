@@ -3,8 +3,10 @@
 Milliseconds of CPU per object-level cycle in the arsonist experiment (gda, fire probability
 0.3, 75 cycles, seeds 0..S-1), with the meta level off and on, for this checkout and for
 a baseline commit (default b5cdf1d, the last before the agent's vocabulary moved into
-the logic files).  Each is measured in a process of its own (each embeds its own
-SWI-Prolog), in rounds that alternate between the two so that a busy machine slows both
+the logic files).  Each checkout and meta level is measured in a process of its own (each
+embeds its own SWI-Prolog; neither level profits from what the other's runs remembered,
+while a process's later runs reuse what its earlier ones did, as an experiment's runs do),
+in rounds that alternate between the two so that a busy machine slows both
 alike, as CPU time (what other processes take of the machine does not count); the
 medians over all rounds and their ratio are printed.  With --sweep, the wall
 time of the whole Figure 4 grid (300 runs on --jobs processes) too, in --sweep-rounds
@@ -33,7 +35,7 @@ BASELINE = "b5cdf1d"
 
 MEASURE = """
 import json, sys, time
-seeds, old = int(sys.argv[1]), sys.argv[2] == "old"
+seeds, old, meta = int(sys.argv[1]), sys.argv[2] == "old", sys.argv[3] == "on"
 if old:
     from midca.agent import Agent
     make = lambda seed, meta: Agent.for_scenario("arsonist", strategy="gda", fire_prob=0.3,
@@ -42,17 +44,14 @@ else:
     from midca.cycle.agent import Agent
     make = lambda seed, meta: Agent.for_domain("arsonist", "gda", seed, meta=meta,
                                                settings={"fire_probability": 0.3})
-make(0, True).run(3)                                   # load and ground once
-out = {}
-for meta in (False, True):
-    times = []
-    for seed in range(seeds):
-        agent = make(seed, meta)
-        started = time.process_time()
-        agent.run(75)
-        times.append((time.process_time() - started) / 75 * 1000)
-    out["on" if meta else "off"] = times
-print(json.dumps(out))
+make(0, meta).run(3)                                   # load and ground once
+times = []
+for seed in range(seeds):
+    agent = make(seed, meta)
+    started = time.process_time()
+    agent.run(75)
+    times.append((time.process_time() - started) / 75 * 1000)
+print(json.dumps(times))
 """
 
 
@@ -72,11 +71,11 @@ def baseline_path(rev: str) -> Path:
     return package
 
 
-def measure(which: str, seeds: int, path: Path | None) -> dict:
+def measure(which: str, seeds: int, path: Path | None, meta: str) -> list[float]:
     env = dict(os.environ)
     if path is not None:
         env["PYTHONPATH"] = str(path)
-    r = subprocess.run([sys.executable, "-c", MEASURE, str(seeds), which], capture_output=True,
+    r = subprocess.run([sys.executable, "-c", MEASURE, str(seeds), which, meta], capture_output=True,
                        text=True, env=env, cwd=tempfile.gettempdir(), check=False)
     if r.returncode:
         raise SystemExit(f"the {which} agent failed: {r.stderr.strip().splitlines()[-1:]}")
@@ -111,8 +110,8 @@ def main(argv=None) -> int:
     times = {(w, m): [] for w in ("new", "old") for m in ("off", "on")}
     for _ in range(args.rounds):
         for which, path in (("new", None), ("old", old_path)):
-            for meta, values in measure(which, args.seeds, path).items():
-                times[(which, meta)] += values
+            for meta in ("off", "on"):
+                times[(which, meta)] += measure(which, args.seeds, path, meta)
     med = {k: statistics.median(v) for k, v in times.items()}
     result = {"baseline": args.baseline, "seeds": args.seeds, "rounds": args.rounds,
               **{f"ms_per_cycle_{w}_meta_{m}": v for (w, m), v in med.items()},

@@ -267,12 +267,17 @@ def pattern_files(domain) -> list:
     return sorted(domain.folder.glob("explain*.lp"))
 
 
+_SHARED: tuple[dict, dict, dict] = ({}, {}, {})   # see Explainer._kept
+
+
 class Explainer:
     """The explainer of one domain.  A history is explained by the domain's patterns over
     the events that could bring about what was seen, at each episode, from the state it
     was seen in (and what those events require, or a rule needs, in turn): what is grounded
     is bound by what was seen, not by the size of the world.  Programs are kept by their
-    events and static facts, so a history asked again only switches externals."""
+    events and static facts, so a history asked again only switches externals; of a domain
+    that remembers its answers (Domain.remember), they are kept for the process, shared by
+    every explainer of a domain with the same files and parameters (an experiment's runs)."""
 
     KEPT = 256                        # programs, event sets and statics kept, each
 
@@ -286,14 +291,26 @@ class Explainer:
             guard.check_gigabytes("max_memory_gb", max_memory_gb, least=0.1)
         self.domain, self.slots = domain, max(1, slots)
         self.max_seconds, self.max_memory_gb = float(max_seconds), max_memory_gb
-        self._programs: dict[tuple, _Program] = {}
-        self._events: dict[tuple, tuple] = {}
-        self._statics: dict[frozenset, frozenset] = {}
+        self._own: tuple[dict, dict, dict] = ({}, {}, {})     # programs, events, statics
         self._changing: frozenset | None = None
         self._seen_all: frozenset | None = None
         self._growing: list[Finding] | None = None
         self._deadline = float("inf")
         self._seconds = self.max_seconds
+
+    def _kept(self, which: int) -> tuple[dict, tuple]:
+        """Where programs (0), event sets (1) or statics (2) are kept, and the prefix of their
+        keys there: the process's, under the domain's files, parameters and slots, when the
+        domain remembers its answers; else this explainer's own."""
+        if not self.domain.remember:
+            return self._own[which], ()
+        return _SHARED[which], (self.domain.fingerprint,
+                                tuple(sorted(self.domain.settings.items())), self.slots)
+
+    def programs(self) -> list[_Program]:
+        """The grounded programs kept for this explainer's questions, oldest first."""
+        kept, prefix = self._kept(0)
+        return [p for key, p in kept.items() if key[:len(prefix)] == prefix]
 
     def growing(self) -> list[Finding]:
         """The patterns' rules whose grounding may never end (`midca.limits.growing_rules`,
@@ -329,20 +346,23 @@ class Explainer:
 
     def statics(self, state: frozenset) -> frozenset:
         """The static facts of a state (types, static relations), as clingo symbols."""
-        found = self._statics.get(state)
+        kept, prefix = self._kept(2)
+        key = (*prefix, state)
+        found = kept.get(key)
         if found is None:
             changing = self.changing()
             found = frozenset(to_symbol(a) for a in state if _indicator(a) not in changing)
-            _keep(self._statics, state, found, self.KEPT)
+            _keep(kept, key, found, self.KEPT)
         return found
 
     def events(self, before: frozenset, literals: frozenset) -> tuple:
         """The event instances that could bring about one of `literals` from `before`."""
-        key = (before, literals)
-        found = self._events.get(key)
+        kept, prefix = self._kept(1)
+        key = (*prefix, before, literals)
+        found = kept.get(key)
         if found is None:
             found = tuple(self._prolog(lambda: self.domain.events_for(before, sorted(literals))))
-            _keep(self._events, key, found, self.KEPT)
+            _keep(kept, key, found, self.KEPT)
         return found
 
     def program(self, history: Sequence[Episode]) -> _Program:
@@ -356,8 +376,9 @@ class Explainer:
             chosen = {e["name"]: e for found in events for e in found}
             world = frozenset(a for w in wanted for a in map(_atom_of, w)
                               if _indicator(str(a)) in seen_all)
-            key = (statics, frozenset(chosen), world)
-            p = self._programs.get(key)
+            kept, prefix = self._kept(0)
+            key = (*prefix, statics, frozenset(chosen), world)
+            p = kept.get(key)
             if p is None:
                 try:                     # what grows memory: grounding (a question only solves)
                     with guard.memory_limit(self.max_memory_gb):
@@ -368,7 +389,7 @@ class Explainer:
                         raise
                     raise guard.LimitReached(f"limit reached: memory ({guard.gb_text(self.max_memory_gb)}), "
                                              f"grounding the explanation patterns of {self.domain.name}") from None
-                _keep(self._programs, key, p, self.KEPT)
+                _keep(kept, key, p, self.KEPT)
             grown = [w | _needed(p, found, w) for found, w in zip(events, wanted)]
             if grown == wanted:
                 return p

@@ -184,16 +184,38 @@ def test_what_is_grounded_is_what_was_seen_can_reach_and_it_is_kept(arsonist):
     # or among a thousand more blocks, the program is the one already grounded.
     explainer = Explainer(arsonist)
     best = explainer.explain([fire(1, "a")])[0]
-    [program] = explainer._programs.values()
+    [program] = explainer.programs()
     assert sorted(map(str, program.events)) == ["catchfire(a)", "lightonfire(firebug,a)"]
     many = AT_LARGE + [f"{p}(x{i})" for i in range(1000) for p in ("block", "ontable", "clear")]
     statics_grown = explainer.explain([fire(1, "a", many)])[0]
-    assert sorted(map(str, list(explainer._programs.values())[-1].events)) == sorted(map(str, program.events))
+    assert sorted(map(str, explainer.programs()[-1].events)) == sorted(map(str, program.events))
     assert statics_grown.as_dict() == best.as_dict()
     explainer.explain([fire(1, "a")])
-    assert len(explainer._programs) == 2                  # both kept, none grounded again
+    assert len(explainer.programs()) == 2                  # both kept, none grounded again
     explainer.explain([fire(2, "b", AT_LARGE + ["onfire(a)"])])
-    assert len(explainer._programs) == 3
+    assert len(explainer.programs()) == 3
+
+
+def test_explainers_of_a_remembering_domain_share_its_programs_per_parameters():
+    """An experiment's runs each make an explainer: of the same files and parameters, the
+    second grounds nothing; other parameters, or a domain that does not remember, do."""
+    first, second, other = (Domain.load("arsonist") for _ in range(3))
+    try:
+        for d in (first, second, other):
+            d.remember = True
+        other.settings["fire_probability"] = 0.9
+        question = [fire(1, "a"), fire(3, "b", AT_LARGE + ["onfire(a)"])]
+        answers = [Explainer(d).explain(question) for d in (first, second, other)]
+        assert answers[0] and all([e.as_dict() for e in a] == [e.as_dict() for e in answers[0]]
+                                  for a in answers)
+        one, two, three = (Explainer(d) for d in (first, second, other))
+        assert [id(p) for p in one.programs()] == [id(p) for p in two.programs()] != []
+        assert not {id(p) for p in three.programs()} & {id(p) for p in one.programs()}
+        first.remember = False
+        assert Explainer(first).programs() == []
+    finally:
+        for d in (first, second, other):
+            d.unload()
 
 
 def test_same_question_same_answer(arsonist):

@@ -66,6 +66,7 @@ class Memory:
     def __init__(self, keys: Iterable[Key] = KEYS):
         self.keys = {k.name: k for k in keys}
         self._values: dict[str, Any] = {}
+        self._views: dict[tuple, View] = {}
 
     def _check(self, key: str) -> None:
         if key not in self.keys:
@@ -86,7 +87,13 @@ class Memory:
         return {k: self._values.get(k) for k in self.keys}
 
     def view(self, reads: Iterable[str], writes: Iterable[str]) -> "View":
-        return View(self, frozenset(reads), frozenset(writes))
+        # A view holds nothing but what it may touch: one per declaration, made once, as
+        # every phase asks for its view at every step.
+        key = (tuple(reads), tuple(writes))
+        view = self._views.get(key)
+        if view is None:
+            view = self._views[key] = View(self, frozenset(key[0]), frozenset(key[1]))
+        return view
 
 
 class View:
@@ -100,9 +107,9 @@ class View:
     def get(self, key: str, default: Any = None) -> Any:
         if key not in self._reads:
             raise PermissionError(f"a phase read {key!r} without declaring it")
-        return self._memory.get(key, default)
+        return self._memory._values.get(key, default)       # a declared key: checked once
 
     def set(self, key: str, value: Any) -> None:
         if key not in self._writes:
             raise PermissionError(f"a phase wrote {key!r} without declaring it")
-        self._memory.set(key, value)
+        self._memory._values[key] = value

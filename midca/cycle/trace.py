@@ -31,8 +31,13 @@ class Record:
     outputs: dict = field(default_factory=dict)
 
 
+_SCALARS = frozenset({str, int, float, bool, type(None)})
+
+
 def plain(value: Any) -> Any:
     """A JSON-friendly copy: sets become sorted lists."""
+    if type(value) in _SCALARS:                 # most of what a trace holds: at once
+        return value
     if isinstance(value, (set, frozenset)):
         return sorted(plain(v) for v in value)
     if isinstance(value, (list, tuple)):
