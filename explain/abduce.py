@@ -55,6 +55,12 @@ def to_symbol(text: str) -> clingo.Symbol:
 
 
 @functools.lru_cache(maxsize=65536)
+def _str(symbol: clingo.Symbol) -> str:
+    """str(symbol), remembered: each call would ask the library again."""
+    return str(symbol)
+
+
+@functools.lru_cache(maxsize=65536)
 def to_text(symbol: clingo.Symbol) -> str:
     """A clingo literal as midca's text: neg(A) becomes not(A)."""
     if symbol.type == clingo.SymbolType.Function and symbol.name == "neg" and len(symbol.arguments) == 1:
@@ -196,6 +202,18 @@ class _Program:
     true: frozenset = frozenset()                # the externals now true
     named: dict = field(default_factory=dict)    # text -> symbol, of the atoms in universe
     blockers: int = 0                            # blocker(j) parts grounded so far
+    parts: dict = field(default_factory=dict)    # shown symbol -> (name, arguments), see _parsed
+    literal: dict = field(default_factory=dict)  # external symbol -> its program literal
+
+    def assign(self, symbol: clingo.Symbol, value: bool) -> None:
+        """Set an external, found by its program literal (looked up once: by symbol, each
+        assignment would look it up again)."""
+        lit = self.literal.get(symbol)
+        if lit is None:
+            atom = self.control.symbolic_atoms[symbol]
+            lit = self.literal[symbol] = atom.literal if atom is not None and atom.is_external else 0
+        if lit:
+            self.control.assign_external(lit, value)
 
 
 def _cost(hypothesis, cost) -> int:
@@ -421,7 +439,7 @@ class Explainer:
             return Explanations([], [(cycle[t], to_text(o)) for t, o in outside], symptoms)
         _assign(p, history, inside)
         best_unexplained, best = _solve(p, inside, limit, self._deadline, self._seconds)
-        unexplained = sorted(set(outside) | best_unexplained, key=lambda x: (x[0], str(x[1])))
+        unexplained = sorted(set(outside) | best_unexplained, key=lambda x: (x[0], _str(x[1])))
         explained = [x for x in inside if x not in best_unexplained]
         if not explained:
             return Explanations([], [(cycle[t], to_text(o)) for t, o in unexplained], symptoms)
@@ -474,17 +492,15 @@ def _symptom(p: _Program, o: clingo.Symbol, episode: Episode) -> str:
 
 def _assign(p: _Program, history: Sequence[Episode], inside: list) -> None:
     """Make exactly this question's externals true, flipping only those that change."""
-    true = {clingo.Function("used", [clingo.Number(t)]) for t in range(len(history))}
+    true = {_at("used", None, t) for t in range(len(history))}
     for t, e in enumerate(history):
-        slot = clingo.Number(t)
-        true.update(clingo.Function("before", [a, slot]) for text, a in p.named.items()
-                    if text in e.before)
-    true.update(clingo.Function("obs", [o, clingo.Number(t)]) for t, o in inside)
+        true.update(_at("before", a, t) for text, a in p.named.items() if text in e.before)
+    true.update(_at("obs", o, t) for t, o in inside)
     true = frozenset(true)
     for symbol in p.true - true:
-        p.control.assign_external(symbol, False)
+        p.assign(symbol, False)
     for symbol in true - p.true:
-        p.control.assign_external(symbol, True)
+        p.assign(symbol, True)
     p.true = true
 
 
@@ -496,7 +512,7 @@ def _solve(p: _Program, observations: list, limit: int, deadline: float = float(
     round's ties in the order of their assumptions' names.  The later rounds explain the
     same observations as the first."""
     def unexplained(model):
-        return {(t.number, o) for o, t in model["unexplained"]}
+        return {(t, o) for o, t in model["unexplained"]}
 
     conf = p.control.configuration.solve
     found: list[list] = []
@@ -513,7 +529,7 @@ def _solve(p: _Program, observations: list, limit: int, deadline: float = float(
                     p.control.solve(yield_=True, assumptions=fixed) as handle:
                 for m in handle:
                     if m.optimality_proven:
-                        model = _parsed(m.symbols(shown=True))
+                        model = _parsed(p, m.symbols(shown=True))
                         batch.setdefault(_assumed(model), model)
                 interrupted = handle.get().interrupted
             if interrupted or time.monotonic() > deadline:
@@ -532,23 +548,29 @@ def _solve(p: _Program, observations: list, limit: int, deadline: float = float(
                     blocking += _block(p, len(found), key)
     finally:
         for symbol in blocking:
-            p.control.assign_external(symbol, False)
+            p.assign(symbol, False)
     return (set(observations) if left is None else left), found[:limit]
 
 
-def _parsed(symbols) -> dict[str, list]:
-    """A model's shown atoms by name, as their arguments (each symbol read once: reading a
-    clingo symbol's parts is a call into the library)."""
+def _parsed(p: _Program, symbols) -> dict[str, list]:
+    """A model's shown atoms by name, as their arguments, numbers as ints.  Each symbol is
+    read once for the program (reading a clingo symbol's parts calls into the library, and
+    the models of a program show the same atoms again and again)."""
     model: dict[str, list] = {"hyp": [], "hap": [], "applies": [], "relevant": [], "unexplained": []}
+    parts = p.parts
     for s in symbols:
-        model.setdefault(s.name, []).append(s.arguments)
+        found = parts.get(s)
+        if found is None:
+            found = parts[s] = (s.name, tuple(a.number if a.type == clingo.SymbolType.Number else a
+                                              for a in s.arguments))
+        model.setdefault(found[0], []).append(found[1])
     return model
 
 
 def _assumed(model: dict) -> tuple[frozenset, frozenset]:
     """A model's assumptions: its hidden causes, and its events with their episodes."""
     return (frozenset(a[0] for a in model["hyp"]),
-            frozenset((t.number, e) for e, t in model["hap"]))
+            frozenset((t, e) for e, t in model["hap"]))
 
 
 def _block(p: _Program, j: int, assumed: tuple[frozenset, frozenset]) -> list[clingo.Symbol]:
@@ -562,33 +584,33 @@ def _block(p: _Program, j: int, assumed: tuple[frozenset, frozenset]) -> list[cl
     true += [clingo.Function("blocker_hyp", [n, h]) for h in assumed[0]]
     true += [clingo.Function("blocker_hap", [n, e, clingo.Number(t)]) for t, e in assumed[1]]
     for symbol in true:
-        p.control.assign_external(symbol, True)
+        p.assign(symbol, True)
     return true
 
 
 def _explanation(p: _Program, model: dict, observations: list, history: Sequence[Episode]) -> Explanation:
     cycle = [e.cycle for e in history]
     hyps = {a[0] for a in model["hyp"]}
-    haps = {(t.number, e) for e, t in model["hap"]}
-    applied = {(t.number, r) for r, t in model["applies"]}
-    relevant = {(t.number, lit) for lit, t in model["relevant"]}
+    haps = {(t, e) for e, t in model["hap"]}
+    applied = {(t, r) for r, t in model["applies"]}
+    relevant = {(t, lit) for lit, t in model["relevant"]}
     steps, used_known = [], set()
-    for t, literal in sorted(relevant, key=lambda x: (x[0], str(x[1]))):
+    for t, literal in sorted(relevant, key=lambda x: (x[0], _str(x[1]))):
         if literal in hyps:
             continue
-        rules = sorted((r for tr, r in applied if tr == t and p.causes.get(r) == literal), key=str)
-        makers = sorted((e for te, e in haps if te == t and _makes(p, e, literal)), key=str)
+        rules = sorted((r for tr, r in applied if tr == t and p.causes.get(r) == literal), key=_str)
+        makers = sorted((e for te, e in haps if te == t and _makes(p, e, literal)), key=_str)
         if rules:
             r = rules[0]
-            steps.append(Step(cycle[t], to_text(literal), str(r), "rule",
+            steps.append(Step(cycle[t], to_text(literal), _str(r), "rule",
                               tuple(to_text(a) for a in p.antecedents.get(r, []))))
         elif makers:
             e = makers[0]
-            steps.append(Step(cycle[t], to_text(literal), str(e), "event",
+            steps.append(Step(cycle[t], to_text(literal), _str(e), "event",
                               tuple(to_text(a) for a in p.requires.get(e, []))))
         else:
             used_known.add((cycle[t], to_text(literal)))
-    events = tuple(sorted((cycle[t], str(e), p.costs[e]) for t, e in haps))
+    events = tuple(sorted((cycle[t], _str(e), p.costs[e]) for t, e in haps))
     e = Explanation(tuple(sorted((to_text(h), p.costs[h]) for h in hyps)), events,
                     sum(p.costs[h] for h in hyps) + sum(c for _, _, c in events), tuple(steps),
                     tuple((cycle[t], to_text(o)) for t, o in observations), frozenset(used_known))
@@ -596,9 +618,24 @@ def _explanation(p: _Program, model: dict, observations: list, history: Sequence
 
 
 def _makes(p: _Program, event, literal) -> bool:
-    if literal.type == clingo.SymbolType.Function and literal.name == "neg" and len(literal.arguments) == 1:
-        return literal.arguments[0] in p.dels.get(event, ())
+    atom = _negated(literal)
+    if atom is not None:
+        return atom in p.dels.get(event, ())
     return literal in p.adds.get(event, ())
+
+
+@functools.lru_cache(maxsize=65536)
+def _negated(literal: clingo.Symbol) -> clingo.Symbol | None:
+    """A of neg(A), else None."""
+    if literal.type == clingo.SymbolType.Function and literal.name == "neg" and len(literal.arguments) == 1:
+        return literal.arguments[0]
+    return None
+
+
+@functools.lru_cache(maxsize=1 << 17)
+def _at(name: str, symbol: clingo.Symbol | None, t: int) -> clingo.Symbol:
+    """name(symbol, t), or name(t) without a symbol: made once (each is calls into clingo)."""
+    return clingo.Function(name, [clingo.Number(t)] if symbol is None else [symbol, clingo.Number(t)])
 
 
 def _goals(p: _Program, e: Explanation) -> tuple[Goal, ...]:
