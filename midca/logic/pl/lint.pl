@@ -60,7 +60,8 @@ lint_clause(_, _, _, _, _).
 :- dynamic safe_files/1.
 
 sandbox(M) :-
-    setof(F-T-S, L^C^Vs^( source(M, C, F, L, Vs), time_file(F, T), size_file(F, S) ), Files),
+    setof(F, L^C^Vs^source(M, C, F, L, Vs), Fs),
+    findall(F-T-S, ( member(F, Fs), time_file(F, T), size_file(F, S) ), Files),
     (   safe_files(Files)
     ->  true
     ;   findall(unsafe(File, Line, Owner, PI),
