@@ -58,6 +58,20 @@ def test_asp_syntax_error_names_file_and_line(domain_copy):
     assert "syntax error" in e.value.findings[0].message
 
 
+def test_asp_files_are_checked_again_when_they_change(domain_copy):
+    """What checking a domain's ASP files found is remembered by their contents: the same
+    files again say the same, an edited file is checked again."""
+    folder = domain_copy("arsonist")
+    lp = folder / "explain.lp"
+    good = lp.read_text()
+    assert Domain.load(folder, strict=False).errors == []
+    lp.write_text("p(1).\n\nq(X) :- not p(X).\n")
+    assert [f.line for f in Domain.load(folder, strict=False).errors] == [3]
+    assert [f.line for f in Domain.load(folder, strict=False).errors] == [3]
+    lp.write_text(good)
+    assert Domain.load(folder, strict=False).errors == []
+
+
 def test_unsafe_asp_rule_is_an_error(domain_copy):
     folder = domain_copy("arsonist")
     lp = folder / "explain.lp"

@@ -52,11 +52,31 @@ def program_parts(files: Iterable[Path]) -> list[tuple[str, list]]:
     return [(name, [clingo.Number(0)] * n) for name, n in parts.items()]
 
 
+_CHECKED: dict[tuple, list[Finding]] = {}     # (path, contents) of the files -> findings
+CHECKED_KEPT = 256
+
+
 def check_files(files: Iterable[Path]) -> list[Finding]:
-    """Syntax errors and unsafe rules in ASP files, found by parsing and grounding them."""
+    """Syntax errors and unsafe rules in ASP files, found by parsing and grounding them;
+    remembered by the files' contents, as every run of an experiment loads its domain."""
     files = [Path(f) for f in files]
     if not files:
         return []
+    try:
+        key = tuple((str(f), f.read_bytes()) for f in files)
+    except OSError:
+        key = None                                # clingo names what it cannot read
+    if key in _CHECKED:
+        return list(_CHECKED[key])
+    found = _check(files)
+    if key is not None and not any(f.message.startswith("limit reached") for f in found):
+        if len(_CHECKED) >= CHECKED_KEPT:
+            _CHECKED.clear()
+        _CHECKED[key] = list(found)
+    return found
+
+
+def _check(files: list[Path]) -> list[Finding]:
     log = Messages()
     ctl = clingo.Control(["--warn=none"], logger=log, message_limit=100)
     try:
