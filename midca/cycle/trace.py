@@ -36,8 +36,14 @@ _SCALARS = frozenset({str, int, float, bool, type(None)})
 
 def plain(value: Any) -> Any:
     """A JSON-friendly copy: sets become sorted lists."""
-    if type(value) in _SCALARS:                 # most of what a trace holds: at once
+    kind = type(value)
+    if kind in _SCALARS:                        # most of what a trace holds: at once
         return value
+    if kind is dict:                            # and its scalars without a call each
+        return {k if type(k) is str else str(k): v if type(v) in _SCALARS else plain(v)
+                for k, v in value.items()}
+    if kind is list or kind is tuple:
+        return [v if type(v) in _SCALARS else plain(v) for v in value]
     if isinstance(value, (set, frozenset)):
         return sorted(plain(v) for v in value)
     if isinstance(value, (list, tuple)):
