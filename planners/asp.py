@@ -214,6 +214,19 @@ class _Search:
             return self.first
         return self.first + (steps - 2) * self.middle + self.last
 
+    def fewest_steps(self) -> int:
+        """No plan has fewer steps than this: each goal literal that does not hold initially is
+        made to hold by some step, and a step makes at most as many hold as its phases' actions
+        can at best (an atom the goal asks for added, or one it forbids deleted)."""
+        task, tunnel = self.task, self.tunnel
+        unmet = len(task.goal - task.init) + len(task.goal_not & task.init)
+        best = [0, 0]                                  # the most an action of phase 1, 2 makes hold
+        for i, a in enumerate(task.actions):
+            phase = 1 if tunnel is None or i not in tunnel.closes else 2
+            best[phase - 1] = max(best[phase - 1], len(a.adds & task.goal) + len(a.dels & task.goal_not))
+        most = best[0] + best[1]
+        return -(-unmet // most) if most else 0       # none: the horizon limit ends the search
+
     def fewest_actions(self, steps: int) -> int:
         if steps == 0:
             return 0
@@ -256,6 +269,9 @@ class _Search:
             what = (f"goal {names[a]} can never hold" if a == b
                     else f"goals {names[a]} and {names[b]} can never hold together")
             return Impasse(what)
+        if self.fewest_actions(self.fewest_steps()) > limits.max_horizon:
+            return Impasse(f"no plan of at most {limits.max_horizon} steps (the horizon limit)",
+                           stats={"horizon": limits.max_horizon})
         facts = self.facts()
         if time.monotonic() > deadline:
             return self.out_of_time("writing the facts for clingo", 0)

@@ -108,7 +108,8 @@ def test_asp_horizon_limit_is_an_impasse(blocksworld):
 def test_asp_time_limit_is_an_impasse(blocksworld):
     init, goal = random_problem(blocksworld, 40, 3)
     started = time.monotonic()
-    result = plan(blocksworld, init, goal, Limits(max_seconds=0.5), planner="asp")
+    # a horizon limit that lets a plan of 40 blocks be (at the default, none is, and the planner says so at once)
+    result = plan(blocksworld, init, goal, Limits(max_seconds=0.5, max_horizon=400), planner="asp")
     assert isinstance(result, Impasse) and "wall time" in result.reason
     assert time.monotonic() - started < 5
 
@@ -520,3 +521,11 @@ def test_asp_two_phase_steps_keep_instances_apart_that_share_a_name(tmp_path):
     checked(arm, state, goal, found)
     assert found.stats["two_phase"] and found.stats["steps"] == 2
     assert sorted(found.actions) == ["fetch(box)", "fetch(key)", "leave(box,shed)", "leave(key,yard)"]
+
+
+def test_asp_says_no_plan_fits_the_horizon_limit_when_too_many_goals_are_unmet(blocksworld):
+    # each step of two actions puts at most one of the forty blocks in place: 20 actions are too few
+    init, goal = random_problem(blocksworld, 40, 3)
+    result = plan(blocksworld, init, goal, Limits(max_horizon=20), planner="asp")
+    assert isinstance(result, Impasse) and not result.timed_out
+    assert result.reason == "no plan of at most 20 steps (the horizon limit)"
