@@ -275,7 +275,9 @@ class _Search:
         facts = self.facts()
         if time.monotonic() > deadline:
             return self.out_of_time("writing the facts for clingo", 0)
-        ctl = clingo.Control(["--warn=none", "--configuration=trendy"])
+        # trendy's SatELite preprocessing is run again on every horizon's new part and costs
+        # more than it saves (a third of the solving time at 10 to 15 blocks)
+        ctl = clingo.Control(["--warn=none", "--configuration=trendy", "--sat-prepro=no"])
         ctl.load(str(ENCODING))
         ctl.add("base", [], facts)
         started = time.monotonic()
