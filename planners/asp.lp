@@ -7,20 +7,27 @@
 % of that many steps could still cost less than the best so far (bound(t,b)).
 %
 % A step is one action, or two done one after the other: an action that
-% takes a resource (phase 1, opens/1) and the action that gives it back
-% (phase 2), where planners/asp_analysis.py finds that every action goes
-% through one such resource.  Without one every action is of phase 1 and a
+% takes a resource (phase 1, of a class that opens/1) and the action that
+% gives it back (phase 2), where planners/asp_analysis.py finds that every
+% action goes through one such resource.  Without one every action is of phase 1 and a
 % step is one action.
+%
+% The actions that take or give back the resource through the same token form
+% a class, done in a step when one of them is; what all of a class's actions
+% need and change is said once, of the class, and not again of each of them
+% (what taking the resource through a token needs and does whatever else
+% the action does), which leaves fewer rules to ground a step.
 
 % ------------------------------------------------------------------------------
-% Input (facts from planners/asp.py; atoms and actions are numbers)
+% Input (facts from planners/asp.py; atoms, actions and classes are numbers)
 %
 %   action(A)              a ground action
-%   pre(A,F), pre_not(A,F) F must hold (must not hold) before A
-%   del(A,F), add(A,F)     A deletes F (and does not add it), A adds F
-%   cost(A,C)              what A costs, an integer
-%   phase(A,P)             A is done in phase P, 1 or 2, of a step
-%   opens(A)               A (phase 1) takes the resource: phase 2 of its step
+%   class(C), in(A,C)      a class of actions, action A is one of it
+%   pre(X,F), pre_not(X,F) F must hold (must not hold) before action or class X
+%   del(X,F), add(X,F)     X deletes F (and does not add it), X adds F
+%   cost(A,C)              what A costs, an integer (only where optimize)
+%   phase(X,P)             action or class X is done in phase P, 1 or 2, of a step
+%   opens(C)               class C (phase 1) takes the resource: phase 2 of its step
 %                          gives it back, unless the plan ends there
 %   unfinished_end         the goal allows the plan to end with it taken
 %   init(F)                F holds initially
@@ -31,26 +38,39 @@
 
 #program base.
 
-% Define: the initial state, and the atoms that phase-2 actions test
+#show.
+
+% Define: the initial state, and the atoms that phase 2 tests
 holds(F,0) :- init(F).
 tested(F) :- phase(A,2), pre(A,F).
 tested(F) :- phase(A,2), pre_not(A,F).
+% an action of no class is a step of its own
+alone(A) :- action(A), phase(A,1), not classed(A).
+classed(A) :- in(A,_).
 
 #program step(t).
 
 % ------------------------------------------------------------------------------
+% Output: occurs(A,t), action A in step t (a class is not shown)
+% ------------------------------------------------------------------------------
+#show occurs(A,t) : does(A,t), action(A).
+
+% ------------------------------------------------------------------------------
 % Guess: at most one action of each phase, at least one action a step
 % ------------------------------------------------------------------------------
-{ occurs(A,t) : phase(A,1) } 1.
-{ occurs(A,t) : phase(A,2) } 1.
-busy(t) :- occurs(A,t).
+{ does(A,t) : action(A), phase(A,1) } 1.
+{ does(A,t) : action(A), phase(A,2) } 1.
+does(C,t) :- does(A,t), in(A,C).
+busy(t) :- does(A,t), alone(A).
+busy(t) :- opened(t).
+busy(t) :- closed(t).
 :- not busy(t).
 
 % ------------------------------------------------------------------------------
 % Check: the phases go together
 % ------------------------------------------------------------------------------
-opened(t) :- occurs(A,t), opens(A).
-closed(t) :- occurs(A,t), phase(A,2).
+opened(t) :- does(C,t), opens(C).
+closed(t) :- does(C,t), class(C), phase(C,2).
 % phase 2 follows an action that took the resource, or is the first step
 % (the resource may be taken initially)
 :- closed(t), not opened(t), t > 1.
@@ -60,24 +80,24 @@ closed(t) :- occurs(A,t), phase(A,2).
 :- opened(t), not closed(t), not unfinished_end.
 
 % ------------------------------------------------------------------------------
-% Check: preconditions; of phase 1 in the state before the step, of phase 2
-% in the state between the phases
+% Check: preconditions (an action's own and its class's); of phase 1 in the
+% state before the step, of phase 2 in the state between the phases
 % ------------------------------------------------------------------------------
-:- occurs(A,t), phase(A,1), pre(A,F), not holds(F,t-1).
-:- occurs(A,t), phase(A,1), pre_not(A,F), holds(F,t-1).
+:- does(A,t), phase(A,1), pre(A,F), not holds(F,t-1).
+:- does(A,t), phase(A,1), pre_not(A,F), holds(F,t-1).
 
-lost(F,t,1) :- occurs(A,t), phase(A,1), del(A,F).
-between(F,t) :- occurs(A,t), phase(A,1), add(A,F), tested(F).
+lost(F,t,1) :- does(A,t), phase(A,1), del(A,F).
+between(F,t) :- does(A,t), phase(A,1), add(A,F), tested(F).
 between(F,t) :- holds(F,t-1), not lost(F,t,1), tested(F).
-:- occurs(A,t), phase(A,2), pre(A,F), not between(F,t).
-:- occurs(A,t), phase(A,2), pre_not(A,F), between(F,t).
+:- does(A,t), phase(A,2), pre(A,F), not between(F,t).
+:- does(A,t), phase(A,2), pre_not(A,F), between(F,t).
 
 % ------------------------------------------------------------------------------
 % Define: effects (phase 2 after phase 1) and inertia
 % ------------------------------------------------------------------------------
-lost(F,t,2) :- occurs(A,t), phase(A,2), del(A,F).
-holds(F,t) :- occurs(A,t), phase(A,2), add(A,F).
-holds(F,t) :- occurs(A,t), phase(A,1), add(A,F), not lost(F,t,2).
+lost(F,t,2) :- does(A,t), phase(A,2), del(A,F).
+holds(F,t) :- does(A,t), phase(A,2), add(A,F).
+holds(F,t) :- does(A,t), phase(A,1), add(A,F), not lost(F,t,2).
 holds(F,t) :- holds(F,t-1), not lost(F,t,1), not lost(F,t,2).
 
 % ------------------------------------------------------------------------------
@@ -89,7 +109,7 @@ holds(F,t) :- holds(F,t-1), not lost(F,t,1), not lost(F,t,2).
 % ------------------------------------------------------------------------------
 % Optimize: the plan's cost, where steps may cost differently
 % ------------------------------------------------------------------------------
-#minimize{ C,A,t : occurs(A,t), cost(A,C), optimize }.
+#minimize{ C,A,t : does(A,t), cost(A,C), optimize }.
 
 #program check(t).
 
@@ -106,16 +126,11 @@ holds(F,t) :- holds(F,t-1), not lost(F,t,1), not lost(F,t,2).
 % Check: a plan of t steps has at most n actions (grounded only where t
 % two-phase steps could hold more)
 % ------------------------------------------------------------------------------
-:- query(t), #count{ A,S : occurs(A,S) } > n.
+:- query(t), #count{ A,S : does(A,S), action(A) } > n.
 
 #program bound(t,b).
 
 % ------------------------------------------------------------------------------
 % Check: a plan of t steps costs less than b, the best plan so far
 % ------------------------------------------------------------------------------
-:- query(t), #sum{ C,A,S : occurs(A,S), cost(A,C) } >= b.
-
-% ------------------------------------------------------------------------------
-% Output: occurs(A,T), action A in step T
-% ------------------------------------------------------------------------------
-#show occurs/2.
+:- query(t), #sum{ C,A,S : does(A,S), cost(A,C) } >= b.
