@@ -21,7 +21,8 @@
 % ------------------------------------------------------------------------------
 % Input (facts from planners/asp.py; atoms, actions and classes are numbers)
 %
-%   action(A)              a ground action
+%   action(A,E)            a ground action, which may be done from step E on
+%                          (none is given that never may)
 %   class(C), in(A,C)      a class of actions, action A is one of it
 %   pre(X,F), pre_not(X,F) F must hold (must not hold) before action or class X
 %   del(X,F), add(X,F)     X deletes F (and does not add it), X adds F
@@ -45,7 +46,7 @@ holds(F,0) :- init(F).
 tested(F) :- phase(A,2), pre(A,F).
 tested(F) :- phase(A,2), pre_not(A,F).
 % an action of no class is a step of its own
-alone(A) :- action(A), phase(A,1), not classed(A).
+alone(A) :- action(A,_), phase(A,1), not classed(A).
 classed(A) :- in(A,_).
 
 #program step(t).
@@ -53,13 +54,13 @@ classed(A) :- in(A,_).
 % ------------------------------------------------------------------------------
 % Output: occurs(A,t), action A in step t (a class is not shown)
 % ------------------------------------------------------------------------------
-#show occurs(A,t) : does(A,t), action(A).
+#show occurs(A,t) : does(A,t), action(A,_).
 
 % ------------------------------------------------------------------------------
 % Guess: at most one action of each phase, at least one action a step
 % ------------------------------------------------------------------------------
-{ does(A,t) : action(A), phase(A,1) } 1.
-{ does(A,t) : action(A), phase(A,2) } 1.
+{ does(A,t) : action(A,E), E <= t, phase(A,1) } 1.
+{ does(A,t) : action(A,E), E <= t, phase(A,2) } 1.
 does(C,t) :- does(A,t), in(A,C).
 busy(t) :- does(A,t), alone(A).
 busy(t) :- opened(t).
@@ -126,7 +127,7 @@ holds(F,t) :- holds(F,t-1), not lost(F,t,1), not lost(F,t,2).
 % Check: a plan of t steps has at most n actions (grounded only where t
 % two-phase steps could hold more)
 % ------------------------------------------------------------------------------
-:- query(t), #count{ A,S : does(A,S), action(A) } > n.
+:- query(t), #count{ A,S : does(A,S), action(A,_) } > n.
 
 #program bound(t,b).
 

@@ -6,9 +6,11 @@ one resource that is taken and given back, which makes a step of two actions);
 planners/asp.lp is the encoding.  With such a resource, the actions that take it, or give
 it back, through the same token are a class: what they all need and change is given to
 clingo once, of the class, which leaves a step fewer rules to ground (measured: 45% fewer
-on the benchmark's problems of ten objects).  The horizon grows one step at a time
-(`step(t)` and `check(t)` are grounded for each new t and the goal is asked for with the
-external `query(t)`), so the first plan found has the fewest steps.  Plans are cheapest by cost/2 (1 an action if it says nothing):
+on the benchmark's problems of ten objects); and step t holds only the actions that may
+be done by then, by delete-relaxed reachability from the state.  The horizon grows one
+step at a time (`step(t)` and `check(t)` are grounded for each new t and the goal is asked
+for with the external `query(t)`), so the first plan found has the fewest steps.  Plans
+are cheapest by cost/2 (1 an action if it says nothing):
 where steps may cost differently, each horizon's plans are optimized and the horizon
 grows on while a plan of more steps could still cost less than the best so far.
 
@@ -173,6 +175,9 @@ class _Search:
         self.task = Task(task.atoms, [a for a in task.actions if analysis.possible(a, self.reach)],
                          task.init, task.goal, task.goal_not)
         self.tunnel = analysis.tunnel(self.task, deadline)
+        # the step from which each action may be done (one never reached is left out); a step
+        # grounds only the actions it may hold
+        self.earliest = analysis.earliest_steps(self.task, [self.phase(i) for i in range(len(self.task.actions))])
         self.step_costs()
 
     # --- what a step may cost, and how few actions it may hold --------------------------
@@ -243,7 +248,7 @@ class _Search:
         their indices (none without a tunnel)."""
         tunnel, found = self.tunnel, {}
         if tunnel is not None:
-            for i in sorted(tunnel.opens | tunnel.closes):
+            for i in sorted((tunnel.opens | tunnel.closes) & self.earliest.keys()):
                 found.setdefault((self.phase(i), tunnel.token_of[i]), []).append(i)
         return found
 
@@ -260,7 +265,9 @@ class _Search:
             out += self.relations(c, common)
             shared.update((i, common) for i in members)
         for i, a in enumerate(task.actions):
-            out.append(f"action({i}). phase({i},{self.phase(i)}).")
+            if i not in self.earliest:
+                continue
+            out.append(f"action({i},{self.earliest[i]}). phase({i},{self.phase(i)}).")
             if not self.uniform:
                 out.append(f"cost({i},{a.cost}).")
             common = shared.get(i, [frozenset()] * len(keys))

@@ -166,6 +166,54 @@ def groups(pairs: list[int], atoms: frozenset[int], deadline: float = math.inf) 
     return found
 
 
+# --- when an action may first be done ---------------------------------------------------
+
+def earliest_steps(task: Task, phases: list[int]) -> dict[int, int]:
+    """action index -> the first step (1, 2, ...) at which it may be done, for each action that
+    ever may; `phases[i]` is action i's phase in a step (1, or 2 after phase 1 of the same step).
+
+    Delete-relaxed reachability, layer by layer: the actions of phase 1 of step t whose
+    preconditions all may hold after step t-1, then those of phase 2 whose preconditions may
+    hold after phase 1 of t.  What may hold only grows, so no action is done before its step
+    in any plan.  Half-steps are numbered k = 2t-1 (phase 1) and 2t (phase 2); each action is
+    reached once, when the last of its preconditions is (a count a precondition)."""
+    acts = task.actions
+    missing = [len(a.pre) for a in acts]
+    needed_by: dict[int, list[int]] = {}
+    for i, a in enumerate(acts):
+        for f in a.pre:
+            needed_by.setdefault(f, []).append(i)
+    buckets: dict[int, list[int]] = {}
+
+    def ready(i: int, since: int) -> None:
+        # the first half-step after `since` of the action's phase (odd: 1, even: 2)
+        k = since + 1
+        if k % 2 != phases[i] % 2:
+            k += 1
+        buckets.setdefault(k, []).append(i)
+
+    reached = set(task.init)
+    for f in reached:
+        for i in needed_by.get(f, ()):
+            missing[i] -= 1
+    for i in range(len(acts)):
+        if missing[i] == 0:
+            ready(i, 0)
+    earliest: dict[int, int] = {}
+    k = 0
+    while buckets:
+        k = min(buckets)
+        for i in buckets.pop(k):
+            earliest[i] = (k + 1) // 2
+            for f in acts[i].adds - reached:
+                reached.add(f)
+                for j in needed_by.get(f, ()):
+                    missing[j] -= 1
+                    if missing[j] == 0:
+                        ready(j, k)
+    return earliest
+
+
 # --- the tunnel through one resource -----------------------------------------------------
 
 def tunnel(task: Task, deadline: float = math.inf) -> Tunnel | None:

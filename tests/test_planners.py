@@ -230,7 +230,8 @@ def test_a_precondition_that_raises_is_an_impasse_not_a_crash(counter):
 def test_asp_plans_for_negated_goals(blocksworld):
     p = Problem.load(domains_root() / "blocksworld" / "problems" / "sussman.pl")
     result = plan(blocksworld, p.init, ["not(on(c,a))", "not(holding(c))"], planner="asp")
-    assert list(result.actions) == ["unstack(c,a)", "putdown(c)"]
+    # c taken off a and put down anywhere: on the table or on b, either is a shortest plan
+    assert len(result) == 2 and result.actions[0] == "unstack(c,a)"
     checked(blocksworld, p.init, ["not(on(c,a))", "not(holding(c))"], result)
 
 
@@ -529,3 +530,17 @@ def test_asp_says_no_plan_fits_the_horizon_limit_when_too_many_goals_are_unmet(b
     result = plan(blocksworld, init, goal, Limits(max_horizon=20), planner="asp")
     assert isinstance(result, Impasse) and not result.timed_out
     assert result.reason == "no plan of at most 20 steps (the horizon limit)"
+
+
+def test_asp_analysis_says_from_which_step_an_action_may_be_done():
+    from midca.planners.asp_analysis import Action, Task, earliest_steps
+
+    def act(pre, adds):
+        return Action("a", frozenset(pre), frozenset(), frozenset(), frozenset(adds), 1)
+
+    # a chain 0 -> 1 -> 2 -> 3, and an action that needs an atom nothing gives
+    chain = Task(["p0", "p1", "p2", "p3", "p4"], [act({0}, {1}), act({1}, {2}), act({2}, {3}), act({4}, {0})],
+                 frozenset({0}), frozenset({3}), frozenset())
+    assert earliest_steps(chain, [1, 1, 1, 1]) == {0: 1, 1: 2, 2: 3}
+    # with two phases a step, phase 2 may use what phase 1 of the same step gave
+    assert earliest_steps(chain, [1, 2, 1, 1]) == {0: 1, 1: 1, 2: 2}
