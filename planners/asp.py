@@ -56,7 +56,8 @@ class _Numbering:
         return self.ids.setdefault(text, len(self.ids))
 
     def all(self, texts: Iterable[str]) -> frozenset[int]:
-        return frozenset(self(t) for t in texts)
+        ids = self.ids
+        return frozenset([ids.setdefault(t, len(ids)) for t in texts])
 
 
 def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Limits,
@@ -96,15 +97,14 @@ def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Li
     if bad:
         return Impasse(f"action {bad[0]['name']} costs {bad[0]['cost']}: the ASP planner takes "
                        "costs of 0 or more")
-    scale = 1                              # the least that makes every cost whole
-    for a in ground:
-        scale = math.lcm(scale, _exact(a["cost"]).denominator)
+    exact = {c: _exact(c) for c in {a["cost"] for a in ground}}
+    scale = math.lcm(1, *(c.denominator for c in exact.values()))   # the least that makes every cost whole
     atom = _Numbering()
     # Each ground instance is an action of its own, even where two share a name (an action
     # split by its conditional effects; a precondition binding a variable the head lacks).
     actions = [Action(a["name"], atom.all(a["pre"]), atom.all(a["pre_not"]),
                       atom.all(a["del"]) - atom.all(a["add"]), atom.all(a["add"]),
-                      int(_exact(a["cost"]) * scale)) for a in ground]
+                      int(exact[a["cost"]] * scale)) for a in ground]
     changing = set(atom.ids)               # atoms some action reads or writes
     goal_in, goal_out = set(), set()
     for g in goal:
