@@ -34,6 +34,7 @@
 %   init(F)                F holds initially
 %   goal(F), goal_not(F)   F must hold (must not hold) at the end
 %   group(G), member(G,F)  at most one atom of G holds in any reachable state
+%   mutex(F,G)             F and G never hold together (a pair no group says)
 %   optimize               steps may cost differently: minimize the cost
 % ------------------------------------------------------------------------------
 
@@ -106,6 +107,7 @@ holds(F,t) :- holds(F,t-1), not lost(F,t,1), not lost(F,t,2).
 % plan and spare the solver finding them again at every step
 % ------------------------------------------------------------------------------
 :- group(G), #count{ F : member(G,F), holds(F,t) } > 1.
+:- mutex(F,G), holds(F,t), holds(G,t).
 
 % ------------------------------------------------------------------------------
 % Optimize: the plan's cost, where steps may cost differently

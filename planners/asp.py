@@ -276,9 +276,11 @@ class _Search:
         out += [f"goal({f})." for f in sorted(task.goal)]
         out += [f"goal_not({f})." for f in sorted(task.goal_not)]
         used = frozenset(f for a in task.actions for f in a.pre | a.pre_not | a.dels | a.adds)
-        for g, members in enumerate(analysis.groups(self.reach, used, self.deadline)):
+        kept, pairs = analysis.few_pairs_apart(analysis.groups(self.reach, used, self.deadline))
+        for g, members in enumerate(kept):
             out.append(f"group({g}).")
             out += [f"member({g},{f})." for f in members]
+        out += [f"mutex({p},{q})." for p, q in pairs]
         if self.tunnel is not None and self.unfinished_end:
             out.append("unfinished_end.")
         if not self.uniform:

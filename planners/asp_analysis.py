@@ -166,6 +166,25 @@ def groups(pairs: list[int], atoms: frozenset[int], deadline: float = math.inf) 
     return found
 
 
+def few_pairs_apart(cliques: list[list[int]]) -> tuple[list[list[int]], list[tuple[int, int]]]:
+    """The cliques worth a constraint of their own, and the pairs of atoms that the others
+    alone say exclude each other.  Largest first, a clique that adds fewer pairs than it has
+    members to those the cliques before it cover gives those pairs instead (a clique is an
+    aggregate to ground at every step, a pair a plain rule)."""
+    covered: dict[int, int] = {}                      # atom -> the atoms said to exclude it, as bits
+    kept, pairs = [], []
+    for members in sorted(cliques, key=len, reverse=True):
+        mask = mask_of(members)
+        new = [(p, q) for p in members for q in bits(mask & ~covered.get(p, 0)) if q > p]
+        if len(new) < len(members):
+            pairs += new
+        else:
+            kept.append(members)
+        for p in members:
+            covered[p] = covered.get(p, 0) | mask & ~(1 << p)
+    return kept, pairs
+
+
 # --- when an action may first be done ---------------------------------------------------
 
 def earliest_steps(task: Task, phases: list[int]) -> dict[int, int]:

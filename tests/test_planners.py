@@ -544,3 +544,14 @@ def test_asp_analysis_says_from_which_step_an_action_may_be_done():
     assert earliest_steps(chain, [1, 1, 1, 1]) == {0: 1, 1: 2, 2: 3}
     # with two phases a step, phase 2 may use what phase 1 of the same step gave
     assert earliest_steps(chain, [1, 2, 1, 1]) == {0: 1, 1: 1, 2: 2}
+
+
+def test_asp_analysis_gives_a_clique_that_adds_a_pair_or_two_as_those_pairs():
+    from midca.planners.asp_analysis import few_pairs_apart
+    # 0-3 and 4-7 exclude each other among themselves; {0, 4, 1, 5} adds four pairs (0-4,
+    # 0-5, 1-4, 1-5), as many as it has members: it stays a group, as the others do
+    kept, pairs = few_pairs_apart([[0, 1, 2, 3], [4, 5, 6, 7], [0, 4, 1, 5]])
+    assert sorted(kept) == [[0, 1, 2, 3], [0, 4, 1, 5], [4, 5, 6, 7]] and pairs == []
+    # {0, 4, 1}, the smallest and so the last, adds two (0-4, 1-4): it is those pairs
+    kept, pairs = few_pairs_apart([[0, 4, 1], [0, 1, 2, 3], [4, 5, 6, 7]])
+    assert kept == [[0, 1, 2, 3], [4, 5, 6, 7]] and sorted(pairs) == [(0, 4), (1, 4)]
