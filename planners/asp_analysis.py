@@ -175,9 +175,9 @@ def few_pairs_apart(cliques: list[list[int]]) -> tuple[list[list[int]], list[tup
     kept, pairs = [], []
     for members in sorted(cliques, key=len, reverse=True):
         mask = mask_of(members)
-        new = [(p, q) for p in members for q in bits(mask & ~covered.get(p, 0)) if q > p]
-        if len(new) < len(members):
-            pairs += new
+        fresh = {p: mask & ~covered.get(p, 0) & ~(1 << p) for p in members}
+        if sum(m.bit_count() for m in fresh.values()) < 2 * len(members):   # each pair twice
+            pairs += [(p, q) for p, m in fresh.items() for q in bits(m) if q > p]
         else:
             kept.append(members)
         for p in members:
