@@ -44,6 +44,7 @@ from midca.planners import asp_analysis as analysis
 from midca.planners.asp_analysis import Action, Task
 
 ENCODING = files("midca.planners") / "asp.lp"
+SATELITE = "2,iter=20,occ=25,time=240,size=4000"     # trendy's SatELite preprocessing
 
 
 class _Numbering:
@@ -305,8 +306,10 @@ class _Search:
         facts = self.facts()
         if time.monotonic() > deadline:
             return self.out_of_time("writing the facts for clingo", 0)
-        # trendy's SatELite preprocessing is run again on every horizon's new part and costs
-        # more than it saves (a third of the solving time at 10 to 15 blocks)
+        # trendy's SatELite preprocessing is run again on every horizon's new part: while
+        # solving a horizon takes less than grounding it, it costs more than it saves (a third
+        # of the solving time at 10 to 15 blocks); it is turned on once solving takes longer
+        # (it then halves the time at 20)
         ctl = clingo.Control(["--warn=none", "--configuration=trendy", "--sat-prepro=no"])
         ctl.load(str(ENCODING))
         ctl.add("base", [], facts)
@@ -316,6 +319,7 @@ class _Search:
         base = grounding = time.monotonic() - started   # what a call took: the next is alike
         best: tuple[int, list[clingo.Symbol]] | None = None
         steps = 0
+        prepro = False
         while True:
             if best is not None and self.lower_bound(steps) >= best[0]:
                 return self.found(best, optimal=True)
@@ -351,6 +355,7 @@ class _Search:
                 shown = list(m.symbols(shown=True))
                 models.append((self.cost_of(shown), shown))
 
+            solving = time.monotonic()
             with ctl.solve(on_model=on_model, async_=True) as handle:
                 if not handle.wait(max(0.0, deadline - time.monotonic())):
                     handle.cancel()
@@ -362,6 +367,9 @@ class _Search:
                                    f"at horizon {self.fewest_actions(steps)}",
                                    stats={"horizon": self.fewest_actions(steps)}, timed_out=True)
                 handle.get()
+            if not prepro and steps > 0 and time.monotonic() - solving > grounding:
+                ctl.configuration.sat_prepro = SATELITE
+                prepro = True
             if models and (best is None or models[-1][0] < best[0]):
                 best = models[-1]
             ctl.release_external(query)
