@@ -2,10 +2,15 @@
 
 The operators are grounded by midca/logic/pl/ground.pl; planners/asp_analysis.py then
 finds what they imply (mutexes and invariants, and whether every action goes through
-one resource that is taken and given back, which makes a step of two actions); planners/asp.lp is the encoding.  The
-horizon grows one step at a time (`step(t)` and `check(t)` are grounded for each new
-t and the goal is asked for with the external `query(t)`), so the first plan found
-has the fewest steps.  Plans are cheapest by cost/2 (1 an action if it says nothing):
+one resource that is taken and given back, which makes a step of two actions);
+planners/asp.lp is the encoding.  With such a resource, the actions that take it, or give
+it back, through the same token are a class: what they all need and change is given to
+clingo once, of the class, which leaves a step fewer rules to ground (measured: 45% fewer
+on the benchmark's problems of ten objects); and step t holds only the actions that may
+be done by then, by delete-relaxed reachability from the state.  The horizon grows one
+step at a time (`step(t)` and `check(t)` are grounded for each new t and the goal is asked
+for with the external `query(t)`), so the first plan found has the fewest steps.  Plans
+are cheapest by cost/2 (1 an action if it says nothing):
 where steps may cost differently, each horizon's plans are optimized and the horizon
 grows on while a plan of more steps could still cost less than the best so far.
 
@@ -39,6 +44,7 @@ from midca.planners import asp_analysis as analysis
 from midca.planners.asp_analysis import Action, Task
 
 ENCODING = files("midca.planners") / "asp.lp"
+SATELITE = "2,iter=20,occ=25,time=240,size=4000"     # trendy's SatELite preprocessing
 
 
 class _Numbering:
@@ -51,7 +57,8 @@ class _Numbering:
         return self.ids.setdefault(text, len(self.ids))
 
     def all(self, texts: Iterable[str]) -> frozenset[int]:
-        return frozenset(self(t) for t in texts)
+        ids = self.ids
+        return frozenset([ids.setdefault(t, len(ids)) for t in texts])
 
 
 def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Limits,
@@ -91,15 +98,14 @@ def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Li
     if bad:
         return Impasse(f"action {bad[0]['name']} costs {bad[0]['cost']}: the ASP planner takes "
                        "costs of 0 or more")
-    scale = 1                              # the least that makes every cost whole
-    for a in ground:
-        scale = math.lcm(scale, _exact(a["cost"]).denominator)
+    exact = {c: _exact(c) for c in {a["cost"] for a in ground}}
+    scale = math.lcm(1, *(c.denominator for c in exact.values()))   # the least that makes every cost whole
     atom = _Numbering()
     # Each ground instance is an action of its own, even where two share a name (an action
     # split by its conditional effects; a precondition binding a variable the head lacks).
     actions = [Action(a["name"], atom.all(a["pre"]), atom.all(a["pre_not"]),
                       atom.all(a["del"]) - atom.all(a["add"]), atom.all(a["add"]),
-                      int(_exact(a["cost"]) * scale)) for a in ground]
+                      int(exact[a["cost"]] * scale)) for a in ground]
     changing = set(atom.ids)               # atoms some action reads or writes
     goal_in, goal_out = set(), set()
     for g in goal:
@@ -170,6 +176,9 @@ class _Search:
         self.task = Task(task.atoms, [a for a in task.actions if analysis.possible(a, self.reach)],
                          task.init, task.goal, task.goal_not)
         self.tunnel = analysis.tunnel(self.task, deadline)
+        # the step from which each action may be done (one never reached is left out); a step
+        # grounds only the actions it may hold
+        self.earliest = analysis.earliest_steps(self.task, [self.phase(i) for i in range(len(self.task.actions))])
         self.step_costs()
 
     # --- what a step may cost, and how few actions it may hold --------------------------
@@ -214,6 +223,19 @@ class _Search:
             return self.first
         return self.first + (steps - 2) * self.middle + self.last
 
+    def fewest_steps(self) -> int:
+        """No plan has fewer steps than this: each goal literal that does not hold initially is
+        made to hold by some step, and a step makes at most as many hold as its phases' actions
+        can at best (an atom the goal asks for added, or one it forbids deleted)."""
+        task, tunnel = self.task, self.tunnel
+        unmet = len(task.goal - task.init) + len(task.goal_not & task.init)
+        best = [0, 0]                                  # the most an action of phase 1, 2 makes hold
+        for i, a in enumerate(task.actions):
+            phase = 1 if tunnel is None or i not in tunnel.closes else 2
+            best[phase - 1] = max(best[phase - 1], len(a.adds & task.goal) + len(a.dels & task.goal_not))
+        most = best[0] + best[1]
+        return -(-unmet // most) if most else 0       # none: the horizon limit ends the search
+
     def fewest_actions(self, steps: int) -> int:
         if steps == 0:
             return 0
@@ -222,23 +244,45 @@ class _Search:
 
     # --- the facts ---------------------------------------------------------------------
 
+    def classes(self) -> dict[tuple[int, int], list[int]]:
+        """The actions that open, and those that close, through each token: (phase, token) ->
+        their indices (none without a tunnel)."""
+        tunnel, found = self.tunnel, {}
+        if tunnel is not None:
+            for i in sorted((tunnel.opens | tunnel.closes) & self.earliest.keys()):
+                found.setdefault((self.phase(i), tunnel.token_of[i]), []).append(i)
+        return found
+
     def facts(self) -> str:
-        task, tunnel, out = self.task, self.tunnel, []
+        task, out = self.task, []
+        keys = ("pre", "pre_not", "dels", "adds")
+        shared: dict[int, list[frozenset[int]]] = {}       # action -> what its class says for it
+        for c, ((phase, _), members) in enumerate(self.classes().items(), start=len(task.actions)):
+            common = [frozenset.intersection(*(getattr(task.actions[i], k) for i in members)) for k in keys]
+            out.append(f"class({c}). phase({c},{phase}).")
+            if phase == 1:
+                out.append(f"opens({c}).")
+            out += [f"in({i},{c})." for i in members]
+            out += self.relations(c, common)
+            shared.update((i, common) for i in members)
         for i, a in enumerate(task.actions):
-            phase = 2 if tunnel is not None and i in tunnel.closes else 1
-            out.append(f"action({i}). phase({i},{phase}). cost({i},{a.cost}).")
-            if tunnel is not None and i in tunnel.opens:
-                out.append(f"opens({i}).")
-            for key, atoms in (("pre", a.pre), ("pre_not", a.pre_not), ("del", a.dels), ("add", a.adds)):
-                out += [f"{key}({i},{f})." for f in sorted(atoms)]
+            if i not in self.earliest:
+                continue
+            out.append(f"action({i},{self.earliest[i]}). phase({i},{self.phase(i)}).")
+            if not self.uniform:
+                out.append(f"cost({i},{a.cost}).")
+            common = shared.get(i, [frozenset()] * len(keys))
+            out += self.relations(i, [getattr(a, k) - done for k, done in zip(keys, common)])
         out += [f"init({f})." for f in sorted(task.init)]
         out += [f"goal({f})." for f in sorted(task.goal)]
         out += [f"goal_not({f})." for f in sorted(task.goal_not)]
         used = frozenset(f for a in task.actions for f in a.pre | a.pre_not | a.dels | a.adds)
-        for g, members in enumerate(analysis.groups(self.reach, used, self.deadline)):
+        kept, pairs = analysis.few_pairs_apart(analysis.groups(self.reach, used, self.deadline))
+        for g, members in enumerate(kept):
             out.append(f"group({g}).")
             out += [f"member({g},{f})." for f in members]
-        if tunnel is not None and self.unfinished_end:
+        out += [f"mutex({p},{q})." for p, q in pairs]
+        if self.tunnel is not None and self.unfinished_end:
             out.append("unfinished_end.")
         if not self.uniform:
             out.append("optimize.")
@@ -256,10 +300,17 @@ class _Search:
             what = (f"goal {names[a]} can never hold" if a == b
                     else f"goals {names[a]} and {names[b]} can never hold together")
             return Impasse(what)
+        if self.fewest_actions(self.fewest_steps()) > limits.max_horizon:
+            return Impasse(f"no plan of at most {limits.max_horizon} steps (the horizon limit)",
+                           stats={"horizon": limits.max_horizon})
         facts = self.facts()
         if time.monotonic() > deadline:
             return self.out_of_time("writing the facts for clingo", 0)
-        ctl = clingo.Control(["--warn=none", "--configuration=trendy"])
+        # trendy's SatELite preprocessing is run again on every horizon's new part: while
+        # solving a horizon takes less than grounding it, it costs more than it saves (a third
+        # of the solving time at 10 to 15 blocks); it is turned on once solving takes longer
+        # (it then halves the time at 20)
+        ctl = clingo.Control(["--warn=none", "--configuration=trendy", "--sat-prepro=no"])
         ctl.load(str(ENCODING))
         ctl.add("base", [], facts)
         started = time.monotonic()
@@ -268,6 +319,7 @@ class _Search:
         base = grounding = time.monotonic() - started   # what a call took: the next is alike
         best: tuple[int, list[clingo.Symbol]] | None = None
         steps = 0
+        prepro = False
         while True:
             if best is not None and self.lower_bound(steps) >= best[0]:
                 return self.found(best, optimal=True)
@@ -303,6 +355,7 @@ class _Search:
                 shown = list(m.symbols(shown=True))
                 models.append((self.cost_of(shown), shown))
 
+            solving = time.monotonic()
             with ctl.solve(on_model=on_model, async_=True) as handle:
                 if not handle.wait(max(0.0, deadline - time.monotonic())):
                     handle.cancel()
@@ -314,6 +367,9 @@ class _Search:
                                    f"at horizon {self.fewest_actions(steps)}",
                                    stats={"horizon": self.fewest_actions(steps)}, timed_out=True)
                 handle.get()
+            if not prepro and steps > 0 and time.monotonic() - solving > grounding:
+                ctl.configuration.sat_prepro = SATELITE
+                prepro = True
             if models and (best is None or models[-1][0] < best[0]):
                 best = models[-1]
             ctl.release_external(query)
@@ -335,6 +391,11 @@ class _Search:
         last = max((t for (t, _), _ in order), default=0)
         return Plan(names, cost, stats={"horizon": len(names), "steps": last, "optimal": optimal,
                                         "two_phase": self.tunnel is not None})
+
+    @staticmethod
+    def relations(x: int, atoms: list[frozenset[int]]) -> list[str]:
+        """The facts of what action or class `x` needs true, false, deletes and adds."""
+        return [f"{key}({x},{f})." for key, fs in zip(("pre", "pre_not", "del", "add"), atoms) for f in sorted(fs)]
 
     def phase(self, i: int) -> int:
         return 2 if self.tunnel is not None and i in self.tunnel.closes else 1

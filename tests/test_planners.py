@@ -108,7 +108,8 @@ def test_asp_horizon_limit_is_an_impasse(blocksworld):
 def test_asp_time_limit_is_an_impasse(blocksworld):
     init, goal = random_problem(blocksworld, 40, 3)
     started = time.monotonic()
-    result = plan(blocksworld, init, goal, Limits(max_seconds=0.5), planner="asp")
+    # a horizon limit that lets a plan of 40 blocks be (at the default, none is, and the planner says so at once)
+    result = plan(blocksworld, init, goal, Limits(max_seconds=0.5, max_horizon=400), planner="asp")
     assert isinstance(result, Impasse) and "wall time" in result.reason
     assert time.monotonic() - started < 5
 
@@ -229,7 +230,8 @@ def test_a_precondition_that_raises_is_an_impasse_not_a_crash(counter):
 def test_asp_plans_for_negated_goals(blocksworld):
     p = Problem.load(domains_root() / "blocksworld" / "problems" / "sussman.pl")
     result = plan(blocksworld, p.init, ["not(on(c,a))", "not(holding(c))"], planner="asp")
-    assert list(result.actions) == ["unstack(c,a)", "putdown(c)"]
+    # c taken off a and put down anywhere: on the table or on b, either is a shortest plan
+    assert len(result) == 2 and result.actions[0] == "unstack(c,a)"
     checked(blocksworld, p.init, ["not(on(c,a))", "not(holding(c))"], result)
 
 
@@ -520,3 +522,36 @@ def test_asp_two_phase_steps_keep_instances_apart_that_share_a_name(tmp_path):
     checked(arm, state, goal, found)
     assert found.stats["two_phase"] and found.stats["steps"] == 2
     assert sorted(found.actions) == ["fetch(box)", "fetch(key)", "leave(box,shed)", "leave(key,yard)"]
+
+
+def test_asp_says_no_plan_fits_the_horizon_limit_when_too_many_goals_are_unmet(blocksworld):
+    # each step of two actions puts at most one of the forty blocks in place: 20 actions are too few
+    init, goal = random_problem(blocksworld, 40, 3)
+    result = plan(blocksworld, init, goal, Limits(max_horizon=20), planner="asp")
+    assert isinstance(result, Impasse) and not result.timed_out
+    assert result.reason == "no plan of at most 20 steps (the horizon limit)"
+
+
+def test_asp_analysis_says_from_which_step_an_action_may_be_done():
+    from midca.planners.asp_analysis import Action, Task, earliest_steps
+
+    def act(pre, adds):
+        return Action("a", frozenset(pre), frozenset(), frozenset(), frozenset(adds), 1)
+
+    # a chain 0 -> 1 -> 2 -> 3, and an action that needs an atom nothing gives
+    chain = Task(["p0", "p1", "p2", "p3", "p4"], [act({0}, {1}), act({1}, {2}), act({2}, {3}), act({4}, {0})],
+                 frozenset({0}), frozenset({3}), frozenset())
+    assert earliest_steps(chain, [1, 1, 1, 1]) == {0: 1, 1: 2, 2: 3}
+    # with two phases a step, phase 2 may use what phase 1 of the same step gave
+    assert earliest_steps(chain, [1, 2, 1, 1]) == {0: 1, 1: 1, 2: 2}
+
+
+def test_asp_analysis_gives_a_clique_that_adds_a_pair_or_two_as_those_pairs():
+    from midca.planners.asp_analysis import few_pairs_apart
+    # 0-3 and 4-7 exclude each other among themselves; {0, 4, 1, 5} adds four pairs (0-4,
+    # 0-5, 1-4, 1-5), as many as it has members: it stays a group, as the others do
+    kept, pairs = few_pairs_apart([[0, 1, 2, 3], [4, 5, 6, 7], [0, 4, 1, 5]])
+    assert sorted(kept) == [[0, 1, 2, 3], [0, 4, 1, 5], [4, 5, 6, 7]] and pairs == []
+    # {0, 4, 1}, the smallest and so the last, adds two (0-4, 1-4): it is those pairs
+    kept, pairs = few_pairs_apart([[0, 4, 1], [0, 1, 2, 3], [4, 5, 6, 7]])
+    assert kept == [[0, 1, 2, 3], [4, 5, 6, 7]] and sorted(pairs) == [(0, 4), (1, 4)]
