@@ -45,6 +45,10 @@ from midca.planners.asp_analysis import Action, Task
 
 ENCODING = files("midca.planners") / "asp.lp"
 SATELITE = "2,iter=20,occ=25,time=240,size=4000"     # trendy's SatELite preprocessing
+# Conflicts in one horizon's search from which SatELite pays: counted, not timed, so that
+# the same problem is always solved the same way (at 10 blocks a horizon meets at most 27;
+# the hard 20-block problems thousands).
+SATELITE_CONFLICTS = 50
 
 
 class _Numbering:
@@ -306,10 +310,10 @@ class _Search:
         facts = self.facts()
         if time.monotonic() > deadline:
             return self.out_of_time("writing the facts for clingo", 0)
-        # trendy's SatELite preprocessing is run again on every horizon's new part: while
-        # solving a horizon takes less than grounding it, it costs more than it saves (a third
-        # of the solving time at 10 to 15 blocks); it is turned on once solving takes longer
-        # (it then halves the time at 20)
+        # trendy's SatELite preprocessing is run again on every horizon's new part: while a
+        # horizon's search is easy, it costs more than it saves (a third of the solving time
+        # at 10 to 15 blocks); it is turned on once a horizon meets SATELITE_CONFLICTS (it
+        # then halves the time of the hard 20-block problems)
         ctl = clingo.Control(["--warn=none", "--configuration=trendy", "--sat-prepro=no"])
         ctl.load(str(ENCODING))
         ctl.add("base", [], facts)
@@ -355,7 +359,6 @@ class _Search:
                 shown = list(m.symbols(shown=True))
                 models.append((self.cost_of(shown), shown))
 
-            solving = time.monotonic()
             with ctl.solve(on_model=on_model, async_=True) as handle:
                 if not handle.wait(max(0.0, deadline - time.monotonic())):
                     handle.cancel()
@@ -367,7 +370,7 @@ class _Search:
                                    f"at horizon {self.fewest_actions(steps)}",
                                    stats={"horizon": self.fewest_actions(steps)}, timed_out=True)
                 handle.get()
-            if not prepro and steps > 0 and time.monotonic() - solving > grounding:
+            if not prepro and ctl.statistics["solving"]["solvers"]["conflicts"] >= SATELITE_CONFLICTS:
                 ctl.configuration.sat_prepro = SATELITE
                 prepro = True
             if models and (best is None or models[-1][0] < best[0]):
