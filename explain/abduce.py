@@ -285,7 +285,7 @@ def pattern_files(domain) -> list:
     return sorted(domain.folder.glob("explain*.lp"))
 
 
-_SHARED: tuple[dict, dict, dict] = ({}, {}, {})   # see Explainer._kept
+_SHARED: dict[str, dict] = {"programs": {}, "events": {}, "statics": {}}   # see Explainer._kept
 
 
 class Explainer:
@@ -309,25 +309,25 @@ class Explainer:
             guard.check_gigabytes("max_memory_gb", max_memory_gb, least=0.1)
         self.domain, self.slots = domain, max(1, slots)
         self.max_seconds, self.max_memory_gb = float(max_seconds), max_memory_gb
-        self._own: tuple[dict, dict, dict] = ({}, {}, {})     # programs, events, statics
+        self._own: dict[str, dict] = {kind: {} for kind in _SHARED}
         self._changing: frozenset | None = None
         self._seen_all: frozenset | None = None
         self._growing: list[Finding] | None = None
         self._deadline = float("inf")
         self._seconds = self.max_seconds
 
-    def _kept(self, which: int) -> tuple[dict, tuple]:
-        """Where programs (0), event sets (1) or statics (2) are kept, and the prefix of their
+    def _kept(self, kind: str) -> tuple[dict, tuple]:
+        """Where programs, event sets or statics (`kind`) are kept, and the prefix of their
         keys there: the process's, under the domain's files, parameters and slots, when the
         domain remembers its answers; else this explainer's own."""
         if not self.domain.remember:
-            return self._own[which], ()
-        return _SHARED[which], (self.domain.fingerprint,
+            return self._own[kind], ()
+        return _SHARED[kind], (self.domain.fingerprint,
                                 tuple(sorted(self.domain.settings.items())), self.slots)
 
     def programs(self) -> list[_Program]:
         """The grounded programs kept for this explainer's questions, oldest first."""
-        kept, prefix = self._kept(0)
+        kept, prefix = self._kept("programs")
         return [p for key, p in kept.items() if key[:len(prefix)] == prefix]
 
     def growing(self) -> list[Finding]:
@@ -364,7 +364,7 @@ class Explainer:
 
     def statics(self, state: frozenset) -> frozenset:
         """The static facts of a state (types, static relations), as clingo symbols."""
-        kept, prefix = self._kept(2)
+        kept, prefix = self._kept("statics")
         key = (*prefix, state)
         found = kept.get(key)
         if found is None:
@@ -375,7 +375,7 @@ class Explainer:
 
     def events(self, before: frozenset, literals: frozenset) -> tuple:
         """The event instances that could bring about one of `literals` from `before`."""
-        kept, prefix = self._kept(1)
+        kept, prefix = self._kept("events")
         key = (*prefix, before, literals)
         found = kept.get(key)
         if found is None:
@@ -394,7 +394,7 @@ class Explainer:
             chosen = {e["name"]: e for found in events for e in found}
             world = frozenset(a for w in wanted for a in map(_atom_of, w)
                               if _indicator(str(a)) in seen_all)
-            kept, prefix = self._kept(0)
+            kept, prefix = self._kept("programs")
             key = (*prefix, statics, frozenset(chosen), world)
             p = kept.get(key)
             if p is None:

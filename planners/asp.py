@@ -231,11 +231,11 @@ class _Search:
         """No plan has fewer steps than this: each goal literal that does not hold initially is
         made to hold by some step, and a step makes at most as many hold as its phases' actions
         can at best (an atom the goal asks for added, or one it forbids deleted)."""
-        task, tunnel = self.task, self.tunnel
+        task = self.task
         unmet = len(task.goal - task.init) + len(task.goal_not & task.init)
         best = [0, 0]                                  # the most an action of phase 1, 2 makes hold
         for i, a in enumerate(task.actions):
-            phase = 1 if tunnel is None or i not in tunnel.closes else 2
+            phase = self.phase(i)
             best[phase - 1] = max(best[phase - 1], len(a.adds & task.goal) + len(a.dels & task.goal_not))
         most = best[0] + best[1]
         return -(-unmet // most) if most else 0       # none: the horizon limit ends the search

@@ -219,7 +219,6 @@ def earliest_steps(task: Task, phases: list[int]) -> dict[int, int]:
         if missing[i] == 0:
             ready(i, 0)
     earliest: dict[int, int] = {}
-    k = 0
     while buckets:
         k = min(buckets)
         for i in buckets.pop(k):

@@ -268,6 +268,17 @@ def test_a_goal_that_stalls_with_a_weaker_one_is_transformed(domain_copy):
     assert change["goal"] == ["at(c(5,5))"] and change["reason"].startswith("from at(c(6,6)):")
 
 
+def test_a_weaker_goal_rule_that_raises_is_one_line_naming_it(domain_copy, tmp_path):
+    folder = domain_copy("gridworld")
+    (folder / "weaker.pl").write_text("% a rule that raises when the meta level asks it\n"
+                                      "weaker_goal(_, W) :- W is foo + 1.\n")
+    r = midca("run", "--domain", str(folder), "--cycles", "12", "--set", "wind_probability=1.0",
+              "--set", "patience=5", cwd=tmp_path)
+    assert r.returncode == 1, r.stdout + r.stderr
+    [line] = r.stderr.splitlines()
+    assert line.startswith(f"domain gridworld: weaker_goal/2 at {folder / 'weaker.pl'}:2 raised an error: ")
+
+
 def test_a_goal_no_planner_reaches_is_given_up_after_each_planner_tried_once():
     agent = arsonist("exogenous")
     agent.memory.get("goals").formulate(("on(a,d)",), 9, "exogenous", "a block on the roof", 0)

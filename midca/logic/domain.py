@@ -277,7 +277,7 @@ class Domain:
         """γ: apply actions in order with the domain's operators."""
         return self.recall(("apply", state, actions), lambda: self._apply(state, actions))
 
-    def _rules(self, query: str, must: bool = True, **inputs) -> dict | None:
+    def ask_rules(self, query: str, must: bool = True, **inputs) -> dict | None:
         """The first answer of a query about this domain (M) that runs the domain's own rules
         (None when there is none and `must` is false): an error raised in them, or a rule
         stopped at its limit (limits.pl), is a KbError naming the domain and the rule."""
@@ -292,12 +292,12 @@ class Domain:
         return r
 
     def _apply(self, state: Iterable[str], actions: Iterable[str]) -> "Transition":
-        r = self._rules("kb_apply(M, S, As, R)", S=joined(state), As=lines(actions))["R"]
+        r = self.ask_rules("kb_apply(M, S, As, R)", S=joined(state), As=lines(actions))["R"]
         return _transition(r)
 
     def apply_event(self, state: Iterable[str], event: str) -> "Transition":
         """γ for an exogenous event (event/4 of the domain)."""
-        r = self._rules("kb_apply_event(M, S, E, R)", S=joined(state), E=event)["R"]
+        r = self.ask_rules("kb_apply_event(M, S, E, R)", S=joined(state), E=event)["R"]
         return _transition(r)
 
     def ask(self, state: Iterable[str], query: str, most: int = 1000) -> list[dict]:
@@ -310,18 +310,18 @@ class Domain:
 
     def stacks(self, state: Iterable[str]) -> list[list[str]] | None:
         """The state as stacks (bottom first), if the domain defines stacks/1 to draw it."""
-        r = self._rules("kb_stacks(M, S, T)", S=joined(state), must=False)
+        r = self.ask_rules("kb_stacks(M, S, T)", S=joined(state), must=False)
         return r["T"] if r is not None else None      # None: a domain without stacks/1
 
     def picture(self, state: Iterable[str]) -> tuple[list[str], list[str]]:
         """(lines, rest): the domain's picture/1 of the state ([] without one), and the atoms
         that neither it nor the stacks show (pictured/1 says which they show)."""
-        r = self._rules("kb_picture(M, S, L, R)", S=sorted(state))
+        r = self.ask_rules("kb_picture(M, S, L, R)", S=sorted(state))
         return list(r["L"]), sorted(r["R"])
 
     def unmet(self, state: Iterable[str], goal: Iterable[str]) -> list[str]:
         """The literals of `goal` that do not hold in `state`."""
-        return list(self.recall(("unmet", state, goal), lambda: tuple(self._rules(
+        return list(self.recall(("unmet", state, goal), lambda: tuple(self.ask_rules(
             "kb_unmet(M, S, G, U)", S=joined(state), G=list(goal))["U"])))
 
     def validate(self, state: Iterable[str], actions: Iterable[str], goal: Iterable[str]):
@@ -331,7 +331,7 @@ class Domain:
         return t, list(unmet)
 
     def _validate(self, state: Iterable[str], actions: Iterable[str], goal: Iterable[str]):
-        r = self._rules("kb_validate(M, S, As, G, R)", S=joined(state),
+        r = self.ask_rules("kb_validate(M, S, As, G, R)", S=joined(state),
                         As=lines(actions), G=list(goal))["R"]
         return _transition(r), tuple(r["unmet"]) if r["ok"] == "true" else ()
 

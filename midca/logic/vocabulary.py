@@ -44,10 +44,7 @@ class Vocabulary:
 
     def _once(self, query: str, **inputs) -> dict:
         """One answer; an error raised in the domain's own rules is a KbError naming the rule."""
-        try:
-            return prolog.once(query, M=self.module, **inputs)
-        except prolog.QueryError as e:
-            raise KbError(f"domain {self.domain.name}: {e}") from None
+        return self.domain.ask_rules(query, **inputs)
 
     # -- goals -------------------------------------------------------------------------
     def schedule(self) -> tuple[list[Goal], bool]:
@@ -77,9 +74,9 @@ class Vocabulary:
         """The weaker goal weaker_goal/2 offers for a goal out of reach, if any."""
         if "weaker_goal/2" not in self.defined:
             return None
-        r = prolog.query_once("agent_weaker(M, S, G, W)",
-                              {"M": self.module, "S": joined(state), "G": list(goal)})
-        return tuple(r["W"]) if r["truth"] is True else None
+        r = self.domain.ask_rules("agent_weaker(M, S, G, W)", S=joined(state), G=list(goal),
+                                  must=False)
+        return tuple(r["W"]) if r is not None else None
 
     def strategies(self) -> tuple[dict[str, tuple[str, ...]], str]:
         """Each strategy's goal sources, and the domain's default strategy."""
