@@ -394,14 +394,18 @@ def test_a_goal_or_a_drawing_whose_rule_never_ends_is_one_line_not_a_hang(domain
         "10,000,000 inferences (a rule that never ends?)"]
 
 
-def test_an_agent_closed_leaves_no_prolog_module_behind():
+def test_agents_closed_one_after_another_leave_no_prolog_modules_piling_up():
+    # A closed agent's modules are kept, emptied, for the next load of the same files
+    # (midca/logic/domain.py): one after another, agents take them back.
     from midca.logic import prolog
     count = "aggregate_all(count, (current_module(_M), sub_atom(_M, 0, _, _, midca_domain_)), N)"
-    before = prolog.once(count)["N"]
-    for seed in range(3):
+    with arsonist(seed=0) as agent:
+        agent.run(2)
+    after_one = prolog.once(count)["N"]
+    for seed in range(1, 4):
         with arsonist(seed=seed) as agent:
             agent.run(2)
-    assert prolog.once(count)["N"] == before
+    assert prolog.once(count)["N"] == after_one
 
 
 def test_a_domain_declares_a_strategy_of_its_own(domain_copy):

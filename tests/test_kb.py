@@ -36,6 +36,53 @@ def test_reload_after_an_edit_takes_the_new_operator(domain_copy):
     assert not t.ok and "precondition fail does not hold" in t.reason
 
 
+def test_a_domain_loaded_again_is_as_fresh_though_its_module_is_kept(domain_copy):
+    # An experiment loads its domain for every run: the second load takes the module the
+    # first left, emptied; it must answer as a fresh load does.
+    folder = domain_copy("blocksworld")
+    (folder / "params.pl").write_text("parameter(speed, number, 2, \"how fast\").\n")
+    d = Domain.load(folder)
+    module = d.module
+    d.set_state(["ontable(a)", "clear(a)", "handempty", "block(a)"], ["holding(a)"])
+    prolog.once("agent_set_parameter(M, speed, 9)", M=module)
+    d.unload()
+    again = Domain.load(folder)
+    assert again.module == module
+    seen = prolog.once("findall(_X, M:ontable(_X), _O), findall(_G, M:goal(_G), _Gs), "
+                       "M:param(speed, V), term_string(_O-_Gs, S)", M=module)
+    assert (seen["S"], seen["V"]) == ("[]-[]", 2)
+    assert validate(again, ["ontable(a)", "clear(a)", "handempty", "block(a)"], ["pickup(a)"],
+                    ["holding(a)"]).ok
+    again.unload()
+
+
+def test_a_kept_module_is_not_taken_once_its_files_or_its_facts_changed(domain_copy):
+    folder = domain_copy("blocksworld")
+    (folder / "sub").mkdir()
+    (folder / "sub" / "extra.pl").write_text("extra(1).\n")
+    with open(folder / "domain.pl", "a") as f:
+        f.write(":- include('sub/extra.pl').\n")
+    (folder / "memo.pl").write_text(":- dynamic seen/1.\nnote_it(X) :- assertz(seen(X)).\n")
+    d = Domain.load(folder)
+    first = d.module
+    d.unload()
+    (folder / "sub" / "extra.pl").write_text("extra(2).\n")      # only an included file
+    d = Domain.load(folder)
+    assert d.module != first
+    assert prolog.once("M:extra(X)", M=d.module)["X"] == 2
+    prolog.once("M:note_it(a)", M=d.module)                       # its rule asserted a fact
+    second = d.module
+    d.unload()
+    d = Domain.load(folder)
+    assert d.module != second
+    assert prolog.once("aggregate_all(count, M:seen(_), N)", M=d.module)["N"] == 0
+    d.unload()
+    trusted = Domain.load(folder, trust=True)
+    third = trusted.module
+    trusted.unload()
+    assert Domain.load(folder, trust=True).module != third
+
+
 def test_prolog_syntax_error_names_file_and_line(domain_copy):
     folder = domain_copy("blocksworld")
     path = folder / "domain.pl"

@@ -85,6 +85,52 @@ def _fingerprint(paths: Iterable[Path], trusted: bool) -> str:
     return h.hexdigest()
 
 
+# Loaded modules of untrusted domains, emptied (kb_idle/2), by fingerprint: loading the
+# same files again takes one instead of reading and compiling them (5 to 10 ms), as an
+# experiment's runs each load their domain.  A module whose dynamic predicates changed
+# beyond its state, or whose files (included ones too) changed since, is not kept.
+_IDLE: dict[str, list[tuple[str, tuple[str, ...], str, list[Finding]]]] = {}
+IDLE_KEPT = 8              # modules at most, the oldest unloaded first
+
+
+def _files_digest(paths: Iterable[str]) -> str:
+    h = hashlib.sha1()
+    for path in paths:
+        try:
+            h.update(path.encode() + b"\0" + Path(path).read_bytes() + b"\0")
+        except OSError:
+            h.update(path.encode() + b"\0gone\0")
+    return h.hexdigest()
+
+
+def _keep_idle(module: str, fingerprint: str, findings: list[Finding]) -> bool:
+    if not fingerprint or any(f.severity == "error" for f in findings):
+        return False
+    r = prolog.query_once("kb_idle(M, Fs)", {"M": module})
+    if r.get("truth") is not True:
+        return False
+    files = tuple(r["Fs"])
+    _IDLE.setdefault(fingerprint, []).append((module, files, _files_digest(files), findings))
+    while sum(len(v) for v in _IDLE.values()) > IDLE_KEPT:
+        oldest = next(iter(_IDLE))
+        prolog.once("kb_unload(M)", M=_IDLE[oldest].pop(0)[0])
+        if not _IDLE[oldest]:
+            del _IDLE[oldest]
+    return True
+
+
+def _take_idle(fingerprint: str) -> tuple[str, list[Finding]] | None:
+    """A kept module loaded from the same files, or None."""
+    while _IDLE.get(fingerprint):
+        module, files, digest, findings = _IDLE[fingerprint].pop()
+        if not _IDLE[fingerprint]:
+            del _IDLE[fingerprint]
+        if _files_digest(files) == digest:
+            return module, list(findings)
+        prolog.once("kb_unload(M)", M=module)
+    return None
+
+
 def joined(state: Iterable[str]) -> str:
     """A state as one Prolog list text: read in one go, four times faster than atom by atom."""
     return "[" + ",".join(state) + "]"
@@ -141,13 +187,16 @@ class Domain:
         if not pl_files:
             raise KbError(f"{folder}: no Prolog files (*.pl): not a domain folder")
         trusted = trusting() if trust is None else trust
-        r = prolog.once("kb_load(N, Fs, [trust(T)], M, Found)", N=folder.name, Fs=pl_files,
-                        T="true" if trusted else "false")
-        found = _findings(r["Found"])
         patterns = sorted(folder.glob("*.lp"))
-        found += asp_check.check_files(patterns)
-        domain = cls(folder.name, folder, r["M"], sorted(found),
-                     fingerprint=_fingerprint(sorted(folder.glob("*.pl")) + patterns, trusted))
+        fingerprint = _fingerprint(sorted(folder.glob("*.pl")) + patterns, trusted)
+        idle = _take_idle(fingerprint)
+        if idle is not None:
+            module, found = idle
+        else:
+            r = prolog.once("kb_load(N, Fs, [trust(T)], M, Found)", N=folder.name, Fs=pl_files,
+                            T="true" if trusted else "false")
+            module, found = r["M"], sorted(_findings(r["Found"]) + asp_check.check_files(patterns))
+        domain = cls(folder.name, folder, module, found, fingerprint=fingerprint)
         if strict and domain.errors:
             domain.unload()
             raise KbError(domain.errors)
@@ -155,8 +204,11 @@ class Domain:
         return domain
 
     def unload(self) -> None:
-        """Forget the domain's Prolog module (the Domain is of no use after)."""
-        prolog.once("kb_unload(M)", M=self.module)
+        """Forget the domain's Prolog module (the Domain is of no use after).  The module of
+        a domain not trusted is kept, emptied, for the next load of the same files."""
+        module, self.module = self.module, ""
+        if module and not _keep_idle(module, self.fingerprint, self.findings):
+            prolog.once("kb_unload(M)", M=module)
 
     @property
     def errors(self) -> list[Finding]:

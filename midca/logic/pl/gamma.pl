@@ -4,6 +4,7 @@
             kb_apply_event/4,                   % +Module, +State, +Event, -Result
             kb_validate/5,                      % +Module, +State, +Actions, +Goal, -Result
             remember_actions/3,                 % +Module, +Text, +Actions
+            forget_actions/1,                   % +Module
                                                 % Questions about a state
             kb_unmet/4,                         % +Module, +State, +Goal, -Unmet
             kb_ask/5                            % +Module, +State, +Query, +Max, -Answers
@@ -127,6 +128,13 @@ remember_actions(M, Text, Actions) :-
     retractall(actions_text_(M, _, _)),
     atom_string(Atom, Text),                % Python's texts come as atoms: compared in no time
     assertz(actions_text_(M, Atom, Actions)).
+
+%!  forget_actions(+Module) is det.
+%
+%   Forget the plan remember_actions/3 keeps for Module.
+
+forget_actions(M) :-
+    retractall(actions_text_(M, _, _)).
 
 apply_steps(terms(Terms, Lines), I, At, Result) :-
     apply_terms(Terms, I, At, Lines, Result).

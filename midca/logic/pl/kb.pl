@@ -2,7 +2,8 @@
 :- reexport(midca_pl(load),                     % Loading a domain
             [ kb_load/4,                        % +Name, +Files, -Module, -Findings
               kb_load/5,                        % +Name, +Files, +Options, -Module, -Findings
-              kb_unload/1                       % +Module
+              kb_unload/1,                      % +Module
+              kb_idle/2                         % +Module, -Files
             ]).
 :- reexport(midca_pl(problem),                  % Problem files
             [ kb_read_problem/2,                % +File, -Problem

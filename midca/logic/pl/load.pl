@@ -1,7 +1,8 @@
 :- module(midca_load,
           [ kb_load/4,                          % +Name, +Files, -Module, -Findings
             kb_load/5,                          % +Name, +Files, +Options, -Module, -Findings
-            kb_unload/1                         % +Module
+            kb_unload/1,                        % +Module
+            kb_idle/2                           % +Module, -Files
           ]).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [member/2]).
@@ -9,10 +10,11 @@
 :- use_module(midca_pl(compile), [compile_operators/1, compile_methods/1]).
 :- use_module(midca_pl(lint), [lint/1]).
 :- use_module(midca_pl(source),
-              [ collect_findings/2, note/5, note_read_error/2, read_error_ends/4, add_source/5,
+              [ collect_findings/2, note/5, source/5, note_read_error/2, read_error_ends/4, add_source/5,
                 forget_sources/1, included_file/4, with_include_roots/2, trust/1, trusted/1
               ]).
-:- use_module(midca_pl(state), [declare_state/1, forget_state_text/1]).
+:- use_module(midca_pl(state), [declare_state/1, forget_state/1, forget_state_text/1, fluent/2]).
+:- use_module(midca_pl(gamma), [forget_actions/1]).
 :- use_module(midca_pl(util), [message_text/2]).
 
 /** <module> Loading a domain's files into a module of its own
@@ -69,7 +71,27 @@ load_domain(M, Files) :-
     declare_state(M),
     compile_operators(M),
     compile_methods(M),
-    lint(M).
+    lint(M),
+    dynamic_clauses(M, Clauses),
+    assertz(loaded_(M, Clauses)).
+
+%   loaded_(Module, Clauses): the clauses of Module's dynamic predicates
+%   when it was loaded (dynamic_clauses/2), for kb_idle/2 to know that
+%   nothing but its state and its parameters changed since.
+:- dynamic loaded_/2.
+
+%   dynamic_clauses(+M, -Clauses): PI-Refs for each dynamic predicate of M
+%   but param/2, sorted; Refs its clauses' references, in order.
+
+dynamic_clauses(M, Clauses) :-
+    findall(N/A-Refs,
+            ( current_predicate(M:N/A), N/A \== param/2,
+              functor(H, N, A),
+              predicate_property(M:H, dynamic),
+              \+ predicate_property(M:H, imported_from(_)),
+              findall(R, clause(M:H, _, R), Refs) ),
+            Clauses0),
+    sort(Clauses0, Clauses).
 
 fresh_module(Name, M) :-
     with_mutex(midca_load, next_generation(G)),
@@ -90,12 +112,37 @@ next_generation(G) :-
 %   Forget a loaded domain: its module and its source records.
 
 kb_unload(M) :-
+    retractall(loaded_(M, _)),
     forget_sources(M),
-    forget_state_text(M),
+    forget_state(M),
+    forget_actions(M),
     % SWI-Prolog has no public predicate that deletes a module: its own
     % library(modules) removes temporary modules (the class fresh_module/2
     % gives a domain's) with this one.
     '$destroy_module'(M).
+
+%!  kb_idle(+Module, -Files) is semidet.
+%
+%   Empty a loaded domain for its next load, which midca/logic/domain.py
+%   serves with it when its files are the same: no state and no goal (its
+%   parameters get their defaults when it is taken, as after a load:
+%   agent_init_parameters/1).  Fails, leaving Module to kb_unload/1, when it
+%   cannot be as freshly loaded: it is trusted (its code may have done
+%   anything), or a dynamic predicate other than its state's, goal/1 and
+%   param/2 has other clauses than it was loaded with (a rule that asserts,
+%   or facts of the state in its files).  Files are the files its clauses
+%   were read from, included ones too, sorted: the caller's to compare.
+
+kb_idle(M, Files) :-
+    \+ trusted(M),
+    loaded_(M, Loaded),
+    forall(fluent(M, N/A), ( functor(H, N, A), retractall(M:H) )),
+    retractall(M:goal(_)),
+    forget_state_text(M),
+    forget_actions(M),
+    dynamic_clauses(M, Loaded),
+    findall(F, source(M, _, F, _, _), Fs),
+    sort(Fs, Files).
 
 %   load_file(+Module, +File, +Seen): read File term by term.  Syntax errors
 %   are noted and reading goes on after the bad term; `:- include(F)` reads F

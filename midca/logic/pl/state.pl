@@ -17,7 +17,8 @@
             change/3,                           % +Module, +Deletes, +Adds
             change/5,                           % +Module, +Deletes, +Adds, -Removed, -Added
             apply_effects/3,                    % +Module, +Deletes, +Adds
-            forget_state_text/1                 % +Module
+            forget_state_text/1,                % +Module
+            forget_state/1                      % +Module
           ]).
 :- use_module(library(apply), [maplist/3, exclude/3]).
 :- use_module(library(error), [must_be/2]).
@@ -51,26 +52,55 @@ Errors = ["ontabel(b)"-"unknown predicate ontabel/1 (declared: block/1, ...)"].
 %   declared with predicate/1, or a type declared with type/1,2.
 
 fluent(M, N/A) :-
+    atom(M),
+    declared_(M),
+    !,
+    fluent_(M, N, A).
+fluent(M, PI) :-
+    declared_fluent(M, PI).
+
+declared_fluent(M, N/A) :-
     current_predicate(M:predicate/1),
     M:predicate(P),
     callable(P),
     functor(P, N, A).
-fluent(M, T/1) :-
+declared_fluent(M, T/1) :-
     current_predicate(M:type/1),
     M:type(T),
     atom(T).
-fluent(M, T/1) :-
+declared_fluent(M, T/1) :-
     current_predicate(M:type/2),
     M:type(T, _),
     atom(T).
 
+%   declared_(Module), fluent_(Module, Name, Arity): Module's fluents, in
+%   the order of its declarations, remembered when it is loaded
+%   (declare_state/1): every state set and every atom checked asks them,
+%   and the declarations do not change once loaded.
+:- dynamic declared_/1, fluent_/3.
+
 %!  declare_state(+Module) is det.
 %
 %   Make every fluent of Module dynamic, so that a state without any of
-%   its facts answers false rather than raising an existence error.
+%   its facts answers false rather than raising an existence error, and
+%   remember them until forget_state/1.
 
 declare_state(M) :-
-    forall(fluent(M, N/A), catch(M:dynamic(N/A), _, true)).
+    forget_state(M),
+    forall(declared_fluent(M, N/A),
+           ( catch(M:dynamic(N/A), _, true),
+             assertz(fluent_(M, N, A)) )),
+    assertz(declared_(M)).
+
+%!  forget_state(+Module) is det.
+%
+%   Forget what this module remembers of Module: its fluents and its
+%   state's text (when Module is unloaded).
+
+forget_state(M) :-
+    retractall(declared_(M)),
+    retractall(fluent_(M, _, _)),
+    forget_state_text(M).
 
 %!  known_predicates(+Module, -Text) is det.
 %
