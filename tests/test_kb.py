@@ -191,6 +191,22 @@ def test_bad_state_atoms_are_refused_with_the_known_predicates(blocksworld):
     assert "bad atom on(a,: cannot be read" in text
 
 
+def test_a_state_set_again_after_others_is_that_state_again(blocksworld):
+    # A text read before is not read again (state.pl, read_/5): what it gives must be the
+    # same facts, and a text read as more atoms than were sent is still refused.
+    a = ["clear(a)", "handempty", "ontable(a)", "block(a)"]
+    b = ["holding(a)", "block(a)"]
+    state = "kb_state(M, S)"
+    for atoms in (a, b, a, b):
+        blocksworld.set_state(atoms)
+        assert prolog.once(state, M=blocksworld.module)["S"] == sorted(atoms)
+    two = "[clear(a),ontable(a)]"
+    assert prolog.once("kb_set_state(M, T, E)", M=blocksworld.module, T=two)["E"] == []
+    prolog.once("kb_set_state(M, S, _)", M=blocksworld.module, S="[handempty]")
+    bad = prolog.once("kb_set_state(M, T, 1, E)", M=blocksworld.module, T=two)["E"]
+    assert [why for _, why in bad] == ["the state does not read as one list of its atoms"]
+
+
 def test_problem_file_is_read_with_init_and_goal():
     p = Problem.load(domains_root() / "arsonist" / "problems" / "start.pl")
     assert {"on(b,a)", "on(d,b)", "ontable(a)", "ontable(c)", "handempty"} <= p.init

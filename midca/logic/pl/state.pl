@@ -100,6 +100,8 @@ declare_state(M) :-
 forget_state(M) :-
     retractall(declared_(M)),
     retractall(fluent_(M, _, _)),
+    retractall(read_(M, _, _, _, _)),
+    retractall(read_count_(M, _)),
     forget_state_text(M).
 
 %!  known_predicates(+Module, -Text) is det.
@@ -172,6 +174,11 @@ kb_set_state(M, Atoms, []) :-
     text(Atoms),
     state_text_(M, Text), Text == Atoms,     % already the state: nothing to redo
     !.
+kb_set_state(M, Atoms, []) :-
+    text(Atoms),
+    read_before(M, Atoms, _, Sorted),
+    !,
+    set_facts(M, Atoms, Sorted).
 kb_set_state(M, Atoms, Errors) :-
     (   text(Atoms)                   % the whole state as one text "[a,b]": one parse
     ->  (   catch(term_string(List, Atoms), _, fail), is_list(List)
@@ -187,12 +194,52 @@ kb_set_state(M, Atoms, Errors) :-
 %   state, remembered as Text unless it is none or an atom is bad.
 
 set_state(M, Text, Atoms, Errors) :-
-    forget_state_text(M),
-    forall(fluent(M, N/A), ( functor(H, N, A), retractall(M:H) )),
     checked_list(Atoms, M, atom, Terms, Errors),
     sort(Terms, Sorted),
+    (   Text \== none, Errors == []
+    ->  length(Atoms, Count),
+        remember_read(M, Text, Count, Sorted),
+        set_facts(M, Text, Sorted)
+    ;   set_facts(M, none, Sorted)
+    ).
+
+%   set_facts(+M, +Text, +Sorted): the sorted facts are M's state, whose
+%   text is Text (none: not known).
+
+set_facts(M, Text, Sorted) :-
+    forget_state_text(M),
+    forall(fluent(M, N/A), ( functor(H, N, A), retractall(M:H) )),
     forall(member(T, Sorted), assertz(M:T)),
-    (   Text \== none, Errors == [] -> assertz(state_text_(M, Text)) ; true ).
+    (   Text \== none -> assertz(state_text_(M, Text)) ; true ).
+
+%   read_(Module, Hash, Text, Count, Sorted): Text, read and checked
+%   before as a list of Count atoms, is the state of the sorted facts
+%   Sorted.  A cycle sets again and again
+%   states it set before (the phases ask about the world and about what
+%   a plan would do to it, the runs of an experiment go through the same
+%   states): reading and checking the atoms is half of setting a state.
+%   At most 1,000 texts a module, of at most 20,000 characters each, are
+%   kept; then all are forgotten (deterministic, as the order of sets is).
+:- dynamic read_/5, read_count_/2.
+
+read_before(M, Text, Count, Sorted) :-
+    term_hash(Text, H),
+    read_(M, H, Text0, Count, Sorted),
+    Text0 == Text,
+    !.
+
+remember_read(M, Text, Count, Sorted) :-
+    (   string_length(Text, L), L =< 20000
+    ->  (   retract(read_count_(M, N0)) -> true ; N0 = 0 ),
+        (   N0 >= 1000
+        ->  retractall(read_(M, _, _, _, _)), N = 1
+        ;   N is N0 + 1
+        ),
+        assertz(read_count_(M, N)),
+        term_hash(Text, H),
+        assertz(read_(M, H, Text, Count, Sorted))
+    ;   true
+    ).
 
 %!  kb_set_state(+Module, +Text, +Count, -Errors) is det.
 %
@@ -206,6 +253,9 @@ kb_set_state(M, Text, Count, Errors) :-
     must_be(nonneg, Count),
     (   state_text_(M, Text0), Text0 == Text
     ->  Errors = []
+    ;   read_before(M, Text, Count, Sorted)
+    ->  set_facts(M, Text, Sorted),
+        Errors = []
     ;   joined_list(Text, Count, Atoms),
         set_state(M, Text, Atoms, [])
     ->  Errors = [],
