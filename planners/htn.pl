@@ -105,8 +105,6 @@ plan(M, Tasks0, Options, Result) :-
     option(keep_state(Keep), Options, true),
     Search = search(0, MaxNodes, Deadline, none, 0, Goal, Tree, Memo, M, Costs, Record),
     retractall(dead(_, _)),
-    retractall(operator_head(_)),
-    forall(clause(M:'$op'(H, _, _), _), assertz(operator_head(H))),
     remember_methods(M),
     catch(with_time_limit(
               MaxSeconds, M,
@@ -533,19 +531,45 @@ later_applies(Ms, M, T) :-
     !.
 
 %   method_names(?Name, ?Arity, ?Methods): the methods of the tasks
-%   Name/Arity, in file order, each Key-Method with Key its method_key/3
-%   (set by plan/4).
+%   Name/Arity, in file order, each Key-Method with Key its method_key/3;
+%   operator_head(?Head): Head is the head of an operator: a task that
+%   unifies with one is primitive.  Both of the module planned in, set by
+%   plan/4 from methods_/3 and operators_/2, which keep them for each
+%   module planned in (its code fixes them) until it is unloaded.
 
-:- thread_local method_names/3.
+:- thread_local method_names/3, operator_head/1, planning_in/1.
+:- dynamic methods_/3, operators_/2.
 
 remember_methods(M) :-
-    retractall(method_names(_, _, _)),
+    (   planning_in(M)
+    ->  true
+    ;   retractall(planning_in(_)),
+        retractall(method_names(_, _, _)),
+        retractall(operator_head(_)),
+        (   operators_(M, _)
+        ->  true
+        ;   module_methods(M)
+        ),
+        forall(methods_(M, F/A, Methods), assertz(method_names(F, A, Methods))),
+        operators_(M, Heads),
+        forall(member(H, Heads), assertz(operator_head(H))),
+        assertz(planning_in(M))
+    ).
+
+module_methods(M) :-
     findall(F/A-(Key-Name),
             ( clause(M:'$method'(H, Name, _), _), functor(H, F, A), method_key(F/A, Name, Key) ),
             Pairs),
-    forall(( member(F/A-_, Pairs), \+ method_names(F, A, _) ),
+    forall(( member(F/A-_, Pairs), \+ methods_(M, F/A, _) ),
            ( findall(KN, member(F/A-KN, Pairs), Methods),
-             assertz(method_names(F, A, Methods)) )).
+             assertz(methods_(M, F/A, Methods)) )),
+    findall(H, clause(M:'$op'(H, _, _), _), Heads),
+    assertz(operators_(M, Heads)).
+
+:- multifile midca_load:unloading/1.
+midca_load:unloading(M) :-
+    retractall(methods_(M, _, _)),
+    retractall(operators_(M, _)).
 
 %   Dead ends.  When planning, a compound task whose every decomposition
 %   failed is remembered with the state and the tasks after it: met again
@@ -693,11 +717,6 @@ general_call(S, G) :-
     S =.. [N|As],
     maplist([X, Y]>>( compound(X) -> true ; Y = X ), As, Bs),
     G =.. [N|Bs].
-
-%   operator_head(?Head): Head is the head of an operator of the module
-%   planned in (set by plan/4): a task that unifies with one is primitive.
-
-:- thread_local operator_head/1.
 
 %   room_for(+Follow0, +M, +Subtasks, -Follow): the agenda, with Subtasks
 %   added, still has no more primitive tasks than actions left to follow.

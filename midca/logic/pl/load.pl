@@ -112,6 +112,7 @@ next_generation(G) :-
 %   Forget a loaded domain: its module and its source records.
 
 kb_unload(M) :-
+    forall(unloading(M), true),
     retractall(loaded_(M, _)),
     forget_sources(M),
     forget_state(M),
@@ -120,6 +121,14 @@ kb_unload(M) :-
     % library(modules) removes temporary modules (the class fresh_module/2
     % gives a domain's) with this one.
     '$destroy_module'(M).
+
+%!  unloading(+Module) is nondet.
+%
+%   Multifile hook: each clause forgets what a part of midca remembers of
+%   Module (which its code fixes), as Module is unloaded.
+
+:- multifile unloading/1.
+:- dynamic unloading/1.
 
 %!  kb_idle(+Module, -Files) is semidet.
 %

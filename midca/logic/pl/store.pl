@@ -24,9 +24,9 @@ of the predicates that operators change live instead in Prolog terms that
 are changed with setarg/3: backtracking restores them from the trail by
 itself, and an action leaves no choice point.
 
-The domain sees no difference: each such predicate gets a first clause
-that answers from the store while one is open in the calling thread
-(holds/2 and its kin), so preconditions and axioms call on(X, Y) as
+The domain sees no difference: each such predicate is wrapped, once a
+module, so that it answers from the store while one is open in the calling
+thread (holds/2 and its kin), so preconditions and axioms call on(X, Y) as
 before.  A fact is found through its first argument: each first argument
 (an object) is given a slot once, in a dynamic table (hashed in C), and a
 predicate keeps, per slot, the list of its facts with that first argument,
@@ -43,7 +43,7 @@ point of its own is pending (never inside the condition of an
 if-then-else): a search that leaves no choice point leaves no trail.
 
 The module's own facts are not touched while the store is open (the
-routing clauses hide them), so that other threads, and an error, leave
+wrappers hide them), so that other threads, and an error, leave
 them as they were; when the goal succeeds and Keep is true they are made
 the store's, in its order.
 
@@ -75,7 +75,7 @@ R = [handempty], A = [holding(a)], X = a.
 
 :- dynamic
     '$key'/3,                           % Key, StoreId, Slot
-    '$stored'/4.                        % Name, Arity, StoreId, Argument of '$store'
+    '$stored'/4.                        % Name, Arity, Module, Argument of '$store'
 
 :- meta_predicate with_store(+, 0, +), with_store(+, 0, +, +).
 
@@ -110,10 +110,9 @@ with_store(M, Goal, Keep, Options) :-
     ;   true
     ),
     flag('$midca_store_id', Id, Id + 1),
-    changing_predicates(M, PIs),
-    setup_call_cleanup(foldl(route(M, Id), PIs, 6-[], _-Routes),
-                       once(( new_store(M, Id, PIs, Hashed, S), Goal, close_store(Keep, S) )),
-                       unroute(Id, Routes)).
+    routed(M, PIs),
+    call_cleanup(once(( new_store(M, Id, PIs, Hashed, S), Goal, close_store(Keep, S) )),
+                 unroute(Id)).
 
                  /*******************************
                  *            OPENING           *
@@ -123,54 +122,88 @@ with_store(M, Goal, Keep, Options) :-
 %   of M adds or deletes, sorted; each is made dynamic.
 
 changing_predicates(M, PIs) :-
+    changing_(M, PIs0),
+    !,
+    PIs = PIs0.
+changing_predicates(M, PIs) :-
     findall(N/A, ( domain_action(M, operator, _, _, Del, Add),
                    ( member(F, Del) ; member(F, Add) ),
                    callable(F),
                    functor(F, N, A) ),
             PIs0),
     sort(PIs0, PIs),
-    forall(member(PI, PIs), catch(M:dynamic(PI), _, true)).
+    forall(member(PI, PIs), catch(M:dynamic(PI), _, true)),
+    assertz(changing_(M, PIs)).
 
-%   route(+M, +Id, +PI, +I-Refs0, -I1-Refs): give PI a first clause that
-%   answers from the store of the calling thread while it is M's (else it
-%   falls through to the module's own facts); the store keeps PI as its
-%   argument I.
+%   changing_(Module, PIs): changing_predicates/2 of a module, which its
+%   operators fix once it is loaded (forgotten when it is unloaded).
+:- dynamic changing_/2.
 
-route(M, Id, N/A, I-Refs, I1-[Ref|Refs]) :-
+:- multifile midca_load:unloading/1.
+midca_load:unloading(M) :-
+    retractall(changing_(M, _)),
+    retractall(routed_(M, _)),
+    retractall('$stored'(_, _, M, _)).
+
+%   routed(+M, -PIs): PIs, M's changing predicates, answer from the store
+%   of the calling thread while it is M's, else from M's facts: each is
+%   wrapped (wrap_predicate/4) once, on the first store opened for M; the
+%   store keeps the I-th of them as its argument I + 5.  A wrapper stays
+%   whatever is asserted or retracted, so the state can be set as facts
+%   between stores, and it dies with the module.
+
+:- dynamic routed_/2.
+
+routed(M, PIs) :-
+    routed_(M, PIs0),
+    !,
+    PIs = PIs0.
+routed(M, PIs) :-
+    with_mutex(midca_store_route,
+               (   routed_(M, PIs)
+               ->  true
+               ;   changing_predicates(M, PIs),
+                   foldl(route(M), PIs, 6, _),
+                   assertz(routed_(M, PIs))
+               )).
+
+route(M, N/A, I, I1) :-
     I1 is I + 1,
-    assertz('$stored'(N, A, Id, I)),
+    assertz('$stored'(N, A, M, I)),
     functor(H, N, A),
-    routed_call(A, H, Id, P, Call),
-    asserta(M:(H :- b_getval('$midca_store', B), arg(1, B, St), arg(2, St, M), !, arg(I, St, P), Call), Ref).
+    routed_call(A, H, P, Call),
+    wrap_predicate(M:H, midca_store, Own,
+                   (   b_getval('$midca_store', B), arg(1, B, St), arg(2, St, M)
+                   ->  arg(I, St, P), Call
+                   ;   Own
+                   )).
 
-%   routed_call(+Arity, +Head, +Id, ?P, -Call): how the routing clause asks
-%   the store; for atoms and the commonest arities, without making the goal
-%   a term, and with a bound first argument (the commonest call of all)
-%   looked up right there.
+%   routed_call(+Arity, +Head, ?P, -Call): how the wrapper asks the store P
+%   keeps the predicate in; for atoms and the commonest arities, without
+%   making the goal a term, and with a bound first argument (the commonest
+%   call of all) looked up right there.
 
-routed_call(0, _, _, P, midca_store:holds0(P)) :- !.
-routed_call(1, H, Id, P, ( atomic(X)
-                         -> arg(4, P, Slots), midca_store:'$key'(X, Id, Slot),
-                            arg(Slot, Slots, L), L \== []
-                         ;  midca_store:holds1(P, X)
-                         )) :- !,
+routed_call(0, _, P, midca_store:holds0(P)) :- !.
+routed_call(1, H, P, ( atomic(X)
+                      -> arg(3, P, Id), arg(4, P, Slots), midca_store:'$key'(X, Id, Slot),
+                         arg(Slot, Slots, L), L \== []
+                      ;  midca_store:holds1(P, X)
+                      )) :- !,
     arg(1, H, X).
-routed_call(2, H, Id, P, ( atomic(X)
-                         -> arg(4, P, Slots), midca_store:'$key'(X, Id, Slot),
-                            arg(Slot, Slots, L),
-                            (   L = [E] -> arg(1, E, F), arg(2, F, Y) ; midca_store:second(L, Y) )
-                         ;  midca_store:holds2(P, X, Y)
-                         )) :- !,
+routed_call(2, H, P, ( atomic(X)
+                      -> arg(3, P, Id), arg(4, P, Slots), midca_store:'$key'(X, Id, Slot),
+                         arg(Slot, Slots, L),
+                         (   L = [E] -> arg(1, E, F), arg(2, F, Y) ; midca_store:second(L, Y) )
+                      ;  midca_store:holds2(P, X, Y)
+                      )) :- !,
     arg(1, H, X),
     arg(2, H, Y).
-routed_call(_, H, _, P, midca_store:holds(P, H)).
+routed_call(_, H, P, midca_store:holds(P, H)).
 
-%   unroute(+Id, +Refs): the module answers from its own facts again.
+%   unroute(+Id): the module answers from its own facts again.
 
-unroute(Id, Refs) :-
-    forall(member(Ref, Refs), catch(erase(Ref), _, true)),
+unroute(Id) :-
     retractall('$key'(_, Id, _)),
-    retractall('$stored'(_, _, Id, _)),
     no_store(Box),
     nb_setval('$midca_store', Box).
 
@@ -263,9 +296,18 @@ slot_push(Id, E, Slots, Slots) :-           % (setarg/3 in a fold: forall/2 woul
     setarg(Slot, Slots, [E|L]).
 
 empty_slots(Cap, Slots) :-
-    length(L, Cap),
-    maplist(=([]), L),
-    Slots =.. [slots|L].
+    (   empty_slots_(Cap, Slots0)           % a clause's term comes back a fresh copy
+    ->  Slots = Slots0
+    ;   length(L, Cap),
+        maplist(=([]), L),
+        Slots =.. [slots|L],
+        (   Cap =< 4096 -> assertz(empty_slots_(Cap, Slots)) ; true )
+    ).
+
+%   empty_slots_(Cap, Slots): slots(Cap times []), made once a size (a
+%   small domain's store is opened for every plan: filling its slots one
+%   by one was a tenth of opening it).
+:- dynamic empty_slots_/2.
 
 %   fact_hash(+Fact, +Slot, -X): 48 bits of hash, from two of term_hash/2's
 %   24.  (Slot is not used: the slot of the first argument cancels out of
@@ -284,8 +326,8 @@ fact_hash(F, _, X) :-
                  *******************************/
 
 %   holds0(+P), holds1(+P, ?X), holds2(+P, ?X, ?Y), holds(+P, ?Goal): a call
-%   of the predicate P stores holds in the store.  The routing clause of
-%   the predicate calls the one for its arity.
+%   of the predicate P stores holds in the store.  The wrapper of the
+%   predicate calls the one for its arity.
 
 holds0(f0(_, E)) :-
     E \== none.
@@ -580,10 +622,10 @@ new_entry(H0, F, Slot, Seq, e(F, 1, Seq, X, none), X) :-
 stored(S, F, P, Id) :-
     functor(F, N, A),
     arg(3, S, Id),
-    (   '$stored'(N, A, Id, I)
+    arg(2, S, M),
+    (   '$stored'(N, A, M, I)
     ->  arg(I, S, P)
-    ;   arg(2, S, M),
-        permission_error(modify, static_state, M:N/A)   % no operator changes it
+    ;   permission_error(modify, static_state, M:N/A)   % no operator changes it
     ).
 
 %   found(+P, ?Fact, -Where): Fact is there (bound to the first that unifies
