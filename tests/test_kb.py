@@ -5,7 +5,7 @@ import pytest
 
 from midca.logic import prolog
 from midca.logic.domain import Domain, Problem, KbError, domains_root
-from midca.planners import validate
+from midca.planners import plan, validate
 
 from conftest import ROOT, edit, line_of, midca
 
@@ -43,7 +43,10 @@ def test_a_domain_loaded_again_is_as_fresh_though_its_module_is_kept(domain_copy
     (folder / "params.pl").write_text("parameter(speed, number, 2, \"how fast\").\n")
     d = Domain.load(folder)
     module = d.module
-    d.set_state(["ontable(a)", "clear(a)", "handempty", "block(a)"], ["holding(a)"])
+    start = ["ontable(a)", "clear(a)", "handempty", "block(a)"]
+    two = start + ["ontable(b)", "clear(b)", "block(b)"]
+    assert plan(d, two, ["on(a,b)"]).actions == ("pickup(a)", "stack(a,b)")   # a store in it
+    d.set_state(start, ["holding(a)"])
     prolog.once("agent_set_parameter(M, speed, 9)", M=module)
     d.unload()
     again = Domain.load(folder)

@@ -6,6 +6,7 @@
           ]).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [member/2]).
+:- use_module(library(aggregate), [aggregate_all/3]).
 :- use_module(library(option), [option/2]).
 :- use_module(midca_pl(compile), [compile_operators/1, compile_methods/1]).
 :- use_module(midca_pl(lint), [lint/1]).
@@ -72,26 +73,47 @@ load_domain(M, Files) :-
     compile_operators(M),
     compile_methods(M),
     lint(M),
-    dynamic_clauses(M, Clauses),
-    assertz(loaded_(M, Clauses)).
+    as_loaded(M, Loaded),
+    findall(F, source(M, _, F, _, _), Read),
+    sort(Read, Sorted),
+    assertz(loaded_(M, Loaded, Sorted)).
 
-%   loaded_(Module, Clauses): the clauses of Module's dynamic predicates
-%   when it was loaded (dynamic_clauses/2), for kb_idle/2 to know that
-%   nothing but its state and its parameters changed since.
-:- dynamic loaded_/2.
+%   loaded_(Module, AsLoaded, Files): what Module was when loaded
+%   (as_loaded/2) and the files its clauses came from, for kb_idle/2.
+:- dynamic loaded_/3.
 
-%   dynamic_clauses(+M, -Clauses): PI-Refs for each dynamic predicate of M
-%   but param/2, sorted; Refs its clauses' references, in order.
+%   as_loaded(+M, -AsLoaded): as_loaded(Count, Generations), Count the
+%   number of M's own predicates (store.pl's wrappers aside) and
+%   Generations PI-G for each dynamic one but the state's, goal/1 and
+%   param/2, G the database generation that last changed it; none when the
+%   state or goal/1 has clauses (facts of the state in a domain's files).
 
-dynamic_clauses(M, Clauses) :-
-    findall(N/A-Refs,
-            ( current_predicate(M:N/A), N/A \== param/2,
-              functor(H, N, A),
-              predicate_property(M:H, dynamic),
-              \+ predicate_property(M:H, imported_from(_)),
-              findall(R, clause(M:H, _, R), Refs) ),
-            Clauses0),
-    sort(Clauses0, Clauses).
+as_loaded(M, AsLoaded) :-
+    findall(N/A, own_predicate(M, N, A), PIs),
+    length(PIs, Count),
+    (   member(N/A, [goal/1|PIs]), ( N/A == goal/1 ; fluent(M, N/A) ),
+        functor(H, N, A), clause(M:H, _)
+    ->  AsLoaded = none
+    ;   findall(N/A-G,
+                ( member(N/A, PIs),
+                  N/A \== param/2, N/A \== goal/1, \+ fluent(M, N/A),
+                  functor(H, N, A),
+                  predicate_property(M:H, dynamic),
+                  predicate_property(M:H, last_modified_generation(G)) ),
+                Gens),
+        AsLoaded = as_loaded(Count, Gens)
+    ).
+
+own_predicate(M, N, A) :-
+    current_predicate(M:N/A),
+    \+ sub_atom(N, 0, _, _, '$wrap$'),        % store.pl's wrappers of the state
+    functor(H, N, A),
+    \+ predicate_property(M:H, imported_from(_)).
+
+still_as_loaded(M, as_loaded(Count, Gens)) :-
+    aggregate_all(count, own_predicate(M, _, _), Count),
+    forall(member(N/A-G, Gens),
+           ( functor(H, N, A), predicate_property(M:H, last_modified_generation(G)) )).
 
 fresh_module(Name, M) :-
     with_mutex(midca_load, next_generation(G)),
@@ -113,7 +135,7 @@ next_generation(G) :-
 
 kb_unload(M) :-
     forall(unloading(M), true),
-    retractall(loaded_(M, _)),
+    retractall(loaded_(M, _, _)),
     forget_sources(M),
     forget_state(M),
     forget_actions(M),
@@ -137,21 +159,21 @@ kb_unload(M) :-
 %   parameters get their defaults when it is taken, as after a load:
 %   agent_init_parameters/1).  Fails, leaving Module to kb_unload/1, when it
 %   cannot be as freshly loaded: it is trusted (its code may have done
-%   anything), or a dynamic predicate other than its state's, goal/1 and
-%   param/2 has other clauses than it was loaded with (a rule that asserts,
-%   or facts of the state in its files).  Files are the files its clauses
-%   were read from, included ones too, sorted: the caller's to compare.
+%   anything), its files gave facts of the state or goal/1, or it has
+%   predicates it was not loaded with or a dynamic one other than the
+%   state's, goal/1 and param/2 changed since (a rule that asserts).
+%   Files are the files its clauses were read from, included ones too,
+%   sorted: the caller's to compare.
 
 kb_idle(M, Files) :-
     \+ trusted(M),
-    loaded_(M, Loaded),
+    loaded_(M, AsLoaded, Files),
+    AsLoaded \== none,
     forall(fluent(M, N/A), ( functor(H, N, A), retractall(M:H) )),
     retractall(M:goal(_)),
     forget_state_text(M),
     forget_actions(M),
-    dynamic_clauses(M, Loaded),
-    findall(F, source(M, _, F, _, _), Fs),
-    sort(Fs, Files).
+    still_as_loaded(M, AsLoaded).
 
 %   load_file(+Module, +File, +Seen): read File term by term.  Syntax errors
 %   are noted and reading goes on after the bad term; `:- include(F)` reads F
