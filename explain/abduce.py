@@ -285,7 +285,7 @@ def pattern_files(domain) -> list:
     return sorted(domain.folder.glob("explain*.lp"))
 
 
-_SHARED: dict[str, dict] = {"programs": {}, "events": {}, "statics": {}}   # see Explainer._kept
+_SHARED: dict[str, dict] = {"programs": {}, "statics": {}}   # see Explainer._kept
 
 
 class Explainer:
@@ -295,7 +295,8 @@ class Explainer:
     is bound by what was seen, not by the size of the world.  Programs are kept by their
     events and static facts, so a history asked again only switches externals; of a domain
     that remembers its answers (Domain.remember), they are kept for the process, shared by
-    every explainer of a domain with the same files and parameters (an experiment's runs)."""
+    every explainer of a domain with the same files (an experiment's runs), and the events
+    are remembered with its answers."""
 
     KEPT = 256                        # programs, event sets and statics kept, each
 
@@ -309,7 +310,7 @@ class Explainer:
             guard.check_gigabytes("max_memory_gb", max_memory_gb, least=0.1)
         self.domain, self.slots = domain, max(1, slots)
         self.max_seconds, self.max_memory_gb = float(max_seconds), max_memory_gb
-        self._own: dict[str, dict] = {kind: {} for kind in _SHARED}
+        self._own: dict[str, dict] = {kind: {} for kind in (*_SHARED, "events")}
         self._changing: frozenset | None = None
         self._seen_all: frozenset | None = None
         self._growing: list[Finding] | None = None
@@ -317,13 +318,13 @@ class Explainer:
         self._seconds = self.max_seconds
 
     def _kept(self, kind: str) -> tuple[dict, tuple]:
-        """Where programs, event sets or statics (`kind`) are kept, and the prefix of their
-        keys there: the process's, under the domain's files, parameters and slots, when the
-        domain remembers its answers; else this explainer's own."""
+        """Where programs or statics (`kind`) are kept, and the prefix of their keys there:
+        the process's, under the domain's files and slots, when the domain remembers its
+        answers; else this explainer's own.  (Neither depends on the domain's parameters:
+        statics are a state's, a program is its key's facts grounded with the patterns.)"""
         if not self.domain.remember:
             return self._own[kind], ()
-        return _SHARED[kind], (self.domain.fingerprint,
-                                tuple(sorted(self.domain.settings.items())), self.slots)
+        return _SHARED[kind], (self.domain.fingerprint, self.slots)
 
     def programs(self) -> list[_Program]:
         """The grounded programs kept for this explainer's questions, oldest first."""
@@ -374,13 +375,17 @@ class Explainer:
         return found
 
     def events(self, before: frozenset, literals: frozenset) -> tuple:
-        """The event instances that could bring about one of `literals` from `before`."""
-        kept, prefix = self._kept("events")
-        key = (*prefix, before, literals)
-        found = kept.get(key)
+        """The event instances that could bring about one of `literals` from `before` (the
+        domain's rules decide: remembered as its answers are, Domain.recall)."""
+        def answer():
+            return tuple(self._prolog(lambda: self.domain.events_for(before, sorted(literals))))
+        if self.domain.remember:
+            return self.domain.recall(("events", before, literals), answer)
+        kept = self._own["events"]
+        found = kept.get((before, literals))
         if found is None:
-            found = tuple(self._prolog(lambda: self.domain.events_for(before, sorted(literals))))
-            _keep(kept, key, found, self.KEPT)
+            found = answer()
+            _keep(kept, (before, literals), found, self.KEPT)
         return found
 
     def program(self, history: Sequence[Episode]) -> _Program:

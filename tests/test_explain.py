@@ -196,9 +196,10 @@ def test_what_is_grounded_is_what_was_seen_can_reach_and_it_is_kept(arsonist):
     assert len(explainer.programs()) == 3
 
 
-def test_explainers_of_a_remembering_domain_share_its_programs_per_parameters():
-    """An experiment's runs each make an explainer: of the same files and parameters, the
-    second grounds nothing; other parameters, or a domain that does not remember, do."""
+def test_explainers_of_a_remembering_domain_share_its_programs_whatever_its_parameters():
+    """An experiment's runs each make an explainer: of the same files, the second grounds
+    nothing, with other parameters too (a program is its facts grounded with the patterns,
+    which read no parameter); a domain that does not remember does."""
     first, second, other = (Domain.load("arsonist") for _ in range(3))
     try:
         for d in (first, second, other):
@@ -210,7 +211,7 @@ def test_explainers_of_a_remembering_domain_share_its_programs_per_parameters():
                                   for a in answers)
         one, two, three = (Explainer(d) for d in (first, second, other))
         assert [id(p) for p in one.programs()] == [id(p) for p in two.programs()] != []
-        assert not {id(p) for p in three.programs()} & {id(p) for p in one.programs()}
+        assert [id(p) for p in three.programs()] == [id(p) for p in one.programs()]
         first.remember = False
         assert Explainer(first).programs() == []
     finally:

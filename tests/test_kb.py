@@ -86,6 +86,40 @@ def test_a_kept_module_is_not_taken_once_its_files_or_its_facts_changed(domain_c
     assert Domain.load(folder, trust=True).module != third
 
 
+def test_a_remembered_answer_holds_for_other_values_of_only_the_parameters_it_did_not_read(
+        domain_copy, monkeypatch):
+    # Domain.recall keeps an answer with the parameters its rules read: pickup reads
+    # `steady`, nothing reads `colour`.
+    from midca.logic.vocabulary import Vocabulary
+    folder = domain_copy("blocksworld")
+    (folder / "params.pl").write_text(
+        'parameter(steady, boolean, true, "whether the hand is steady").\n'
+        'parameter(colour, oneof([red, blue]), red, "a colour no rule reads").\n'
+        'steady :- param(steady, true).\n')
+    edit(folder / "domain.pl", ("[clear(X), ontable(X), handempty],\n         [clear",
+                                "[clear(X), ontable(X), handempty, steady],\n         [clear"))
+    d = Domain.load(folder)
+    d.remember = True
+    vocabulary = Vocabulary(d)
+    start = ["clear(a)", "ontable(a)", "handempty", "block(a)"]
+    asked = []
+    real = prolog.query_once
+    monkeypatch.setattr(prolog, "query_once", lambda q, i: (asked.append(q), real(q, i))[1])
+
+    def gamma():
+        asked.clear()
+        return d.apply(start, ["pickup(a)"]).ok, any(q.startswith("kb_apply") for q in asked)
+
+    assert gamma() == (True, True)
+    vocabulary.set_parameter("colour", "blue")
+    assert gamma() == (True, False)                 # remembered: colour was not read
+    vocabulary.set_parameter("steady", "false")
+    assert gamma() == (False, True)                 # steady was: asked again
+    vocabulary.set_parameter("colour", "red")
+    assert gamma() == (False, False)                # remembered for steady = false
+    d.unload()
+
+
 def test_prolog_syntax_error_names_file_and_line(domain_copy):
     folder = domain_copy("blocksworld")
     path = folder / "domain.pl"

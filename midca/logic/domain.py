@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from importlib.resources import files
 from pathlib import Path
@@ -63,12 +64,17 @@ def trusting() -> bool:
     return os.environ.get(TRUST) == "1"
 
 
-# Answers that depend only on a domain's files, its parameters and the question (γ, the
-# unmet literals of a goal, a plan), kept for the domains that ask to `remember`: an
-# agent asks the same of the same states again and again, within a run and across the
-# runs of an experiment in one process.  Forgotten all at once when full (deterministic).
+# Answers that depend only on a domain's files, the parameters its rules read and the
+# question (γ, the unmet literals of a goal, a plan), kept for the domains that ask to
+# `remember`: an agent asks the same of the same states again and again, within a run and
+# across the runs of an experiment in one process.  Each is kept with the names and values
+# of the parameters its rules read while answering (agent_reads_end/3): with those the
+# same, the rules take the same path to the same answer, whatever the other parameters
+# are (a plan does not change with the chance of an event), so an experiment's runs with
+# other values of its parameter share it.  Forgotten all at once when full (deterministic).
 _ANSWERS: dict = {}
 ANSWERS_KEPT = 20_000      # at most a few MB (a long run asks new questions every cycle)
+_DEFAULT = ("not set since the domain was loaded",)     # the value of a parameter not set
 
 
 def _frozen(question: tuple) -> tuple:
@@ -174,6 +180,7 @@ class Domain:
     fingerprint: str = ""           # its files and trust, for remembered answers
     settings: dict = field(default_factory=dict, compare=False)   # parameters set since loading
     remember: bool = False          # keep answers to pure questions (see recall)
+    _reads: int = field(default=0, compare=False, repr=False)   # recall's open _reading()s
 
     @classmethod
     def load(cls, spec: str | os.PathLike, strict: bool = True, trust: bool | None = None) -> "Domain":
@@ -272,23 +279,49 @@ class Domain:
 
     def recall(self, question: tuple, answer, keep=lambda value: True):
         """answer(), or what it gave before for the same question (a hashable tuple) of a
-        domain with the same files and parameters, when the domain is to `remember`.  Only
-        for answers that depend on nothing else; `keep(value)` says whether this one does
-        (a search stopped by its time limit does not)."""
+        domain with the same files and the same values of the parameters its rules read
+        then, when the domain is to `remember`.  Only for answers that depend on nothing
+        else; `keep(value)` says whether this one does (a search stopped by its time limit
+        does not)."""
         if not self.remember:
             return answer()
-        key = (self.fingerprint, tuple(sorted(self.settings.items())), _frozen(question))
-        try:
-            return _ANSWERS[key]
-        except KeyError:
-            pass
-        value = answer()
+        key = (self.fingerprint, _frozen(question))
+        kept = _ANSWERS.get(key, ())
+        for names, values, value in kept:
+            if self._values(names) == values:
+                return value
+        with self._reading() as read:
+            value = answer()
         if not keep(value):
             return value
         if len(_ANSWERS) >= ANSWERS_KEPT:
             _ANSWERS.clear()
-        _ANSWERS[key] = value
+            kept = ()
+        _ANSWERS[key] = (*kept, (read.names, self._values(read.names), value))
         return value
+
+    def _values(self, names: tuple[str, ...] | None) -> tuple:
+        """The values of the parameters `names` (None: all), as set since loading."""
+        if names is None:
+            return tuple(sorted(self.settings.items()))
+        return tuple(self.settings.get(n, _DEFAULT) for n in names)
+
+    @contextmanager
+    def _reading(self):
+        """Note the parameters the domain's rules read (`.names` after: sorted, or None for
+        any); nested, the inner ones note what the outermost noted so far (more than they
+        read: an answer is then kept for fewer settings, never for a wrong one)."""
+        read = _Read()
+        if self._reads == 0:
+            prolog.once("agent_reads_begin(M)", M=self.module)
+        self._reads += 1
+        try:
+            yield read
+        finally:
+            self._reads -= 1
+            names = prolog.once("agent_reads_end(M, S, Ns)", M=self.module,
+                                S="true" if self._reads == 0 else "false")["Ns"]
+            read.names = None if "*" in names else tuple(sorted(names))
 
     # -- state ---------------------------------------------------------------
     def set_state(self, state: Iterable[str], goal: Iterable[str] = ()) -> None:
@@ -400,6 +433,11 @@ class Transition:
 
 
 Discrepancy = tuple  # (cycle or None, expected literals, observed literals)
+
+
+@dataclass
+class _Read:
+    names: tuple[str, ...] | None = ()
 
 
 def _short(text: str, most: int = 120) -> str:

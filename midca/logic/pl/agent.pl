@@ -15,6 +15,8 @@
             agent_init_parameters/1, % +Module
             agent_parameters/2,      % +Module, -Parameters
             agent_set_parameter/3,   % +Module, +Name, +Value
+            agent_reads_begin/1,     % +Module
+            agent_reads_end/3,       % +Module, +Stop, -Names
                                      % The world
             agent_chances/4,         % +Module, +State, +Cycle, -Chances
                                      % Experiments
@@ -286,6 +288,46 @@ agent_init_parameters(M) :-
     retractall(M:param(_, _)),
     (   defines(M, parameter/4)
     ->  forall(clause(M:parameter(N, _, D, _), true), assertz(M:param(N, D)))
+    ;   true
+    ),
+    (   current_predicate_wrapper(M:param(_, _), midca_reads, _, _)
+    ->  true
+    ;   wrap_predicate(M:param(Name, _), midca_reads, Own, ( noted(M, Name), Own ))
+    ).
+
+%!  agent_reads_begin(+Module) is det.
+%!  agent_reads_end(+Module, +Stop, -Names) is det.
+%
+%   Names are the parameters Module's rules read (param/2) since
+%   agent_reads_begin/1, in any thread, `*` among them for a rule that
+%   asked for any parameter (param(X, V)); with Stop true, noting ends.
+%   An answer midca remembers (midca/logic/domain.py, Domain.recall)
+%   depends on the values of those parameters only, not on those the rules
+%   it ran never read (a plan does not change with the chance of an event).
+
+:- dynamic reading_/1, read_/2.
+
+agent_reads_begin(M) :-
+    retractall(read_(M, _)),
+    (   reading_(M) -> true ; assertz(reading_(M)) ).
+
+agent_reads_end(M, Stop, Names) :-
+    findall(N, read_(M, N), Names),
+    (   Stop == true
+    ->  retractall(reading_(M)),
+        retractall(read_(M, _))
+    ;   true
+    ).
+
+:- multifile midca_load:unloading/1.
+midca_load:unloading(M) :-
+    retractall(reading_(M)),
+    retractall(read_(M, _)).
+
+noted(M, Name) :-
+    (   reading_(M)
+    ->  ( atom(Name) -> N = Name ; N = '*' ),
+        (   read_(M, N) -> true ; assertz(read_(M, N)) )
     ;   true
     ).
 

@@ -42,7 +42,7 @@
             [ agent_schedule/3, agent_exogenous/4, agent_learned/3, agent_priority/4,
               agent_weaker/4, agent_strategies/3, agent_value/4, agent_achieved_effects/5,
               agent_tallies/2, agent_counted/5, agent_init_parameters/1, agent_parameters/2,
-              agent_set_parameter/3, agent_chances/4, agent_read_experiment/2,
+              agent_set_parameter/3, agent_reads_begin/1, agent_reads_end/3, agent_chances/4, agent_read_experiment/2,
               robot_unseen/3, robot_perceived/5, robot_skills_of/4, robot_pieces/3,
               agent_lint/2
             ]).
