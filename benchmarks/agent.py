@@ -35,13 +35,14 @@ BASELINE = "b5cdf1d"
 
 MEASURE = """
 import json, sys, time
-seeds, old, meta = int(sys.argv[1]), sys.argv[2] == "old", sys.argv[3] == "on"
-if old:
+seeds, meta = int(sys.argv[1]), sys.argv[3] == "on"
+try:
+    from midca.cycle.agent import Agent
+except ImportError:                                    # before 2026-12 (b5cdf1d, say)
     from midca.agent import Agent
     make = lambda seed, meta: Agent.for_scenario("arsonist", strategy="gda", fire_prob=0.3,
                                                  seed=seed, meta=meta)
 else:
-    from midca.cycle.agent import Agent
     make = lambda seed, meta: Agent.for_domain("arsonist", "gda", seed, meta=meta,
                                                settings={"fire_probability": 0.3})
 make(0, meta).run(3)                                   # load and ground once
@@ -85,11 +86,11 @@ def measure(which: str, seeds: int, path: Path | None, meta: str) -> list[float]
 def sweep(which: str, jobs: int, path: Path | None) -> float:
     env = dict(os.environ)
     out = Path(tempfile.mkdtemp(prefix=f"midca-sweep-{which}-"))
+    args = ["experiment", "arsonist", "fire", "--jobs", str(jobs), "--out", str(out)]
     if which == "old":
         env["PYTHONPATH"] = str(path)
-        args = ["experiment", "fire", "--jobs", str(jobs), "--out", str(out)]
-    else:
-        args = ["experiment", "arsonist", "fire", "--jobs", str(jobs), "--out", str(out)]
+        if not (path / "midca" / "cycle").is_dir():        # before 2026-12: no DOMAIN argument
+            args.remove("arsonist")
     started = time.perf_counter()
     subprocess.run([sys.executable, "-m", "midca", *args], env=env, cwd=tempfile.gettempdir(),
                    check=True, capture_output=True)

@@ -104,6 +104,7 @@ def one_run(job: tuple) -> dict:
 
 ENGINES = ("dask", "pool")
 CONNECT_SECONDS = 10.0     # to reach a Dask scheduler, and for it to have a worker
+RUNS_A_TASK = 5            # at most, on Dask (fewer when there are few runs a worker)
 # A local cluster's workers do not sample their stacks every 10 ms for Dask's dashboard:
 # there is none, and the sampling thread would only take time from the runs.  They are
 # forked from a fresh server process (which has no Prolog, nothing but Python) rather than
@@ -178,12 +179,18 @@ def _dask_runs(grid: list[tuple], jobs: int, scheduler: str | None, connect_seco
                                        threads_per_worker=1, processes=True, dashboard_address=None,
                                        silence_logs=logging.CRITICAL)
             client = Client(cluster)
+        # A few runs a task: each task costs the scheduler and the workers a few ms (as much
+        # as a tenth of a run), and enough tasks are left to keep every worker busy.
+        workers = max(1, sum(client.nthreads().values()))
+        size = max(1, min(RUNS_A_TASK, len(grid) // (8 * workers)))
+        chunks = [grid[i:i + size] for i in range(0, len(grid), size)]
         # pure=False: each submission its own task, even of runs another client asked for
-        futures = client.map(_worker_run, grid, trust=trusting(), pure=False)
+        futures = client.map(_worker_runs, chunks, trust=trusting(), pure=False)
         finished = as_completed(futures)
         del futures                                   # a run's result is let go once written
         for batch in finished.batches():              # those finished meanwhile: one gather
-            yield from client.gather(batch)
+            for rows in client.gather(batch):
+                yield from rows
             del batch
     except BaseException:
         if cluster is not None:                       # Ctrl-C: end the local workers at once
@@ -229,15 +236,15 @@ def _kill_local_workers(cluster) -> None:
 _RUNNER = None     # the one thread of a Dask worker's process that runs the agent
 
 
-def _worker_run(job: tuple, trust: bool) -> dict:
-    """One run on a Dask worker, in the one thread of the process that ever runs midca
+def _worker_runs(jobs: list[tuple], trust: bool) -> list[dict]:
+    """Runs on a Dask worker, in the one thread of the process that ever runs midca
     (SWI-Prolog's time limits crash a process whose Prolog two Python threads use, and
     a worker may have several threads: `dask worker --nthreads 4`)."""
     global _RUNNER
     if _RUNNER is None:
         from concurrent.futures import ThreadPoolExecutor
         _RUNNER = ThreadPoolExecutor(1, thread_name_prefix="midca-run")
-    return _RUNNER.submit(_trusted_run, job, trust).result()
+    return [_RUNNER.submit(_trusted_run, job, trust).result() for job in jobs]
 
 
 def _trusted_run(job: tuple, trust: bool) -> dict:
