@@ -83,7 +83,7 @@ load_domain(M, Files) :-
 :- dynamic loaded_/3.
 
 %   as_loaded(+M, -AsLoaded): as_loaded(Count, Generations), Count the
-%   number of M's own predicates (store.pl's wrappers aside) and
+%   number of M's own predicates (wrap_predicate/4's aside) and
 %   Generations PI-G for each dynamic one but the state's, goal/1 and
 %   param/2, G the database generation that last changed it; none when the
 %   state or goal/1 has clauses (facts of the state in a domain's files).
@@ -106,7 +106,7 @@ as_loaded(M, AsLoaded) :-
 
 own_predicate(M, N, A) :-
     current_predicate(M:N/A),
-    \+ sub_atom(N, 0, _, _, '$wrap$'),        % store.pl's wrappers of the state
+    \+ sub_atom(N, 0, _, _, '$wrap$'),        % wrap_predicate/4's (agent.pl wraps param/2)
     functor(H, N, A),
     \+ predicate_property(M:H, imported_from(_)).
 

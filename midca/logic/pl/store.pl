@@ -24,9 +24,9 @@ of the predicates that operators change live instead in Prolog terms that
 are changed with setarg/3: backtracking restores them from the trail by
 itself, and an action leaves no choice point.
 
-The domain sees no difference: each such predicate is wrapped, once a
-module, so that it answers from the store while one is open in the calling
-thread (holds/2 and its kin), so preconditions and axioms call on(X, Y) as
+The domain sees no difference: each such predicate gets a first clause
+that answers from the store while one is open in the calling thread
+(holds/2 and its kin), so preconditions and axioms call on(X, Y) as
 before.  A fact is found through its first argument: each first argument
 (an object) is given a slot once, in a dynamic table (hashed in C), and a
 predicate keeps, per slot, the list of its facts with that first argument,
@@ -43,7 +43,7 @@ point of its own is pending (never inside the condition of an
 if-then-else): a search that leaves no choice point leaves no trail.
 
 The module's own facts are not touched while the store is open (the
-wrappers hide them), so that other threads, and an error, leave
+routing clauses hide them), so that other threads, and an error, leave
 them as they were; when the goal succeeds and Keep is true they are made
 the store's, in its order.
 
@@ -110,9 +110,10 @@ with_store(M, Goal, Keep, Options) :-
     ;   true
     ),
     flag('$midca_store_id', Id, Id + 1),
-    routed(M, PIs),
-    call_cleanup(once(( new_store(M, Id, PIs, Hashed, S), Goal, close_store(Keep, S) )),
-                 unroute(Id)).
+    routing(M, PIs, Clauses),
+    setup_call_cleanup(foldl(route(M), Clauses, [], Refs),
+                       once(( new_store(M, Id, PIs, Hashed, S), Goal, close_store(Keep, S) )),
+                       unroute(Id, Refs)).
 
                  /*******************************
                  *            OPENING           *
@@ -142,43 +143,45 @@ changing_predicates(M, PIs) :-
 :- multifile midca_load:unloading/1.
 midca_load:unloading(M) :-
     retractall(changing_(M, _)),
-    retractall(routed_(M, _)),
+    retractall(routing_(M, _, _)),
     retractall('$stored'(_, _, M, _)).
 
-%   routed(+M, -PIs): PIs, M's changing predicates, answer from the store
-%   of the calling thread while it is M's, else from M's facts: each is
-%   wrapped (wrap_predicate/4) once, on the first store opened for M; the
-%   store keeps the I-th of them as its argument I + 5.  A wrapper stays
-%   whatever is asserted or retracted, so the state can be set as facts
-%   between stores, and it dies with the module.
+%   routing(+M, -PIs, -Clauses): PIs are M's changing predicates, and
+%   Clauses the first clause each gets while a store is open, which answers
+%   from the store of the calling thread while it is M's (else it falls
+%   through to the module's own facts); the store keeps the I-th of them
+%   as its argument I + 5.  Made once a module: each store asserts the
+%   clauses and erases them when it closes, so that outside a store a call
+%   costs no more than a dynamic fact's (a wrapper that stayed,
+%   wrap_predicate/4, made every call of the state three times slower).
 
-:- dynamic routed_/2.
+:- dynamic routing_/3.
 
-routed(M, PIs) :-
-    routed_(M, PIs0),
+routing(M, PIs, Clauses) :-
+    routing_(M, PIs0, Clauses0),
     !,
-    PIs = PIs0.
-routed(M, PIs) :-
+    PIs = PIs0,
+    Clauses = Clauses0.
+routing(M, PIs, Clauses) :-
     with_mutex(midca_store_route,
-               (   routed_(M, PIs)
+               (   routing_(M, PIs, Clauses)
                ->  true
                ;   changing_predicates(M, PIs),
-                   foldl(route(M), PIs, 6, _),
-                   assertz(routed_(M, PIs))
+                   foldl(routing_clause(M), PIs, Clauses, 6, _),
+                   assertz(routing_(M, PIs, Clauses))
                )).
 
-route(M, N/A, I, I1) :-
+routing_clause(M, N/A, (H :- b_getval('$midca_store', B), arg(1, B, St), arg(2, St, M), !,
+                             arg(I, St, P), Call), I, I1) :-
     I1 is I + 1,
     assertz('$stored'(N, A, M, I)),
     functor(H, N, A),
-    routed_call(A, H, P, Call),
-    wrap_predicate(M:H, midca_store, Own,
-                   (   b_getval('$midca_store', B), arg(1, B, St), arg(2, St, M)
-                   ->  arg(I, St, P), Call
-                   ;   Own
-                   )).
+    routed_call(A, H, P, Call).
 
-%   routed_call(+Arity, +Head, ?P, -Call): how the wrapper asks the store P
+route(M, Clause, Refs, [Ref|Refs]) :-
+    asserta(M:Clause, Ref).
+
+%   routed_call(+Arity, +Head, ?P, -Call): how the routing clause asks the store P
 %   keeps the predicate in; for atoms and the commonest arities, without
 %   making the goal a term, and with a bound first argument (the commonest
 %   call of all) looked up right there.
@@ -200,9 +203,10 @@ routed_call(2, H, P, ( atomic(X)
     arg(2, H, Y).
 routed_call(_, H, P, midca_store:holds(P, H)).
 
-%   unroute(+Id): the module answers from its own facts again.
+%   unroute(+Id, +Refs): the module answers from its own facts again.
 
-unroute(Id) :-
+unroute(Id, Refs) :-
+    forall(member(Ref, Refs), catch(erase(Ref), _, true)),
     retractall('$key'(_, Id, _)),
     no_store(Box),
     nb_setval('$midca_store', Box).
@@ -326,8 +330,8 @@ fact_hash(F, _, X) :-
                  *******************************/
 
 %   holds0(+P), holds1(+P, ?X), holds2(+P, ?X, ?Y), holds(+P, ?Goal): a call
-%   of the predicate P stores holds in the store.  The wrapper of the
-%   predicate calls the one for its arity.
+%   of the predicate P stores holds in the store.  The routing clause of
+%   the predicate calls the one for its arity.
 
 holds0(f0(_, E)) :-
     E \== none.
