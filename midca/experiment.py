@@ -92,6 +92,8 @@ def one_run(job: tuple) -> dict:
     """Run the agent once; runs in a worker process."""
     domain, strategy, parameter, value, seed, cycles, meta = job
     from midca.cycle.agent import Agent
+    from midca.logic.domain import Domain
+    Domain.parameters_vary = True          # this process's runs go over a parameter's values
     started = time.perf_counter()
     with Agent.for_domain(domain, strategy=strategy, seed=seed, meta=meta,
                           settings={parameter: value}) as agent:

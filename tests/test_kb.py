@@ -88,13 +88,13 @@ def test_a_kept_module_is_not_taken_once_its_files_or_its_facts_changed(domain_c
 
 def test_a_remembered_answer_holds_for_other_values_of_only_the_parameters_it_did_not_read(
         domain_copy, monkeypatch):
-    # Domain.recall keeps an answer with the parameters its rules read: pickup reads
-    # `steady`, nothing reads `colour`.
+    # In an experiment's worker (Domain.parameters_vary), Domain.recall keeps an answer
+    # with the parameters its rules read: pickup reads `steady`, nothing reads `colour`.
     from midca.logic.vocabulary import Vocabulary
     folder = domain_copy("blocksworld")
     (folder / "params.pl").write_text(
         'parameter(steady, boolean, true, "whether the hand is steady").\n'
-        'parameter(colour, oneof([red, blue]), red, "a colour no rule reads").\n'
+        'parameter(colour, oneof([red, blue, green]), red, "a colour no rule reads").\n'
         'steady :- param(steady, true).\n')
     edit(folder / "domain.pl", ("[clear(X), ontable(X), handempty],\n         [clear",
                                 "[clear(X), ontable(X), handempty, steady],\n         [clear"))
@@ -112,6 +112,11 @@ def test_a_remembered_answer_holds_for_other_values_of_only_the_parameters_it_di
 
     assert gamma() == (True, True)
     vocabulary.set_parameter("colour", "blue")
+    assert gamma() == (True, True)                  # one run's process: kept for its settings
+    monkeypatch.setattr(Domain, "parameters_vary", True)      # an experiment's worker
+    vocabulary.set_parameter("colour", "red")
+    assert gamma() == (True, True)
+    vocabulary.set_parameter("colour", "green")
     assert gamma() == (True, False)                 # remembered: colour was not read
     vocabulary.set_parameter("steady", "false")
     assert gamma() == (False, True)                 # steady was: asked again

@@ -13,7 +13,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from importlib.resources import files
 from pathlib import Path
-from typing import Iterable
+from typing import ClassVar, Iterable
 
 from midca.logic import asp_check, prolog
 from midca.errors import Finding, KbError, UnknownDomain
@@ -181,6 +181,11 @@ class Domain:
     settings: dict = field(default_factory=dict, compare=False)   # parameters set since loading
     remember: bool = False          # keep answers to pure questions (see recall)
     _reads: int = field(default=0, compare=False, repr=False)   # recall's open _reading()s
+    # Whether this process asks the same questions under other values of the parameters
+    # (an experiment's worker): then recall notes the parameters each answer read, two
+    # calls into Prolog an answer, so that runs with other values share it; else an answer
+    # is kept for the settings it was given under.
+    parameters_vary: ClassVar[bool] = False
 
     @classmethod
     def load(cls, spec: str | os.PathLike, strict: bool = True, trust: bool | None = None) -> "Domain":
@@ -290,8 +295,11 @@ class Domain:
         for names, values, value in kept:
             if self._values(names) == values:
                 return value
-        with self._reading() as read:
-            value = answer()
+        if not Domain.parameters_vary:
+            value, read = answer(), _Read(None)           # kept for these settings only
+        else:
+            with self._reading() as read:
+                value = answer()
         if not keep(value):
             return value
         if len(_ANSWERS) >= ANSWERS_KEPT:
