@@ -138,6 +138,23 @@ def plan(domain: Domain, state: Iterable[str], goal: tuple[str, ...], limits: Li
         return _out_of_memory(limits, doing)
 
 
+def conflicts(ctl: clingo.Control) -> float:
+    """The conflicts of the last solve call: `ctl.statistics["solving"]["solvers"]["conflicts"]`,
+    read alone.  `Control.statistics` makes a dict of every statistic clingo keeps (some 900
+    C calls, 3 ms): at ten blocks that was a sixth of planning.  clingo has no public way to
+    read one statistic, so this walks its C API as `clingo.statistics` does, and falls back
+    to the dict if that API is not there."""
+    try:
+        from clingo._internal import _c_call, _lib
+        stats = _c_call("clingo_statistics_t*", _lib.clingo_control_statistics, ctl._rep)
+        key = _c_call("uint64_t", _lib.clingo_statistics_root, stats)
+        for name in (b"solving", b"solvers", b"conflicts"):
+            key = _c_call("uint64_t", _lib.clingo_statistics_map_at, stats, key, name)
+        return _c_call("double", _lib.clingo_statistics_value_get, stats, key)
+    except (ImportError, AttributeError, TypeError):
+        return ctl.statistics["solving"]["solvers"]["conflicts"]
+
+
 def _out_of_memory(limits: Limits, doing: str) -> Impasse:
     return Impasse(f"search limit reached: memory ({guard.gb_text(limits.max_memory_gb)}), while {doing}",
                    timed_out=True)
@@ -370,7 +387,7 @@ class _Search:
                                    f"at horizon {self.fewest_actions(steps)}",
                                    stats={"horizon": self.fewest_actions(steps)}, timed_out=True)
                 handle.get()
-            if not prepro and ctl.statistics["solving"]["solvers"]["conflicts"] >= SATELITE_CONFLICTS:
+            if not prepro and conflicts(ctl) >= SATELITE_CONFLICTS:
                 ctl.configuration.sat_prepro = SATELITE
                 prepro = True
             if models and (best is None or models[-1][0] < best[0]):

@@ -555,3 +555,18 @@ def test_asp_analysis_gives_a_clique_that_adds_a_pair_or_two_as_those_pairs():
     # {0, 4, 1}, the smallest and so the last, adds two (0-4, 1-4): it is those pairs
     kept, pairs = few_pairs_apart([[0, 4, 1], [0, 1, 2, 3], [4, 5, 6, 7]])
     assert kept == [[0, 1, 2, 3], [4, 5, 6, 7]] and sorted(pairs) == [(0, 4), (1, 4)]
+
+
+def test_the_asp_planner_reads_clingos_conflicts_as_its_statistics_give_them():
+    """The one statistic the planner reads (to turn SatELite on) is the one clingo keeps."""
+    import clingo
+    from midca.planners.asp import conflicts
+    ctl = clingo.Control(["--warn=none"])
+    # 7 pigeons, 6 holes: unsatisfiable, and only shown so after hundreds of conflicts
+    ctl.add("base", [], "p(1..7). h(1..6). 1 { in(P,H) : h(H) } 1 :- p(P). "
+                        ":- in(P,H), in(Q,H), P < Q.")
+    ctl.ground([("base", [])])
+    assert ctl.solve().unsatisfiable
+    expected = ctl.statistics["solving"]["solvers"]["conflicts"]
+    assert expected > 100
+    assert conflicts(ctl) == expected
