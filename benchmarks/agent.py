@@ -61,8 +61,14 @@ def baseline_path(rev: str) -> Path:
     base = Path(tempfile.gettempdir()) / f"midca-baseline-{rev}"
     tree, package = base / "tree", base / "path"
     if not (package / "midca").is_dir():
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--force", "--detach", str(tree), rev],
-                       check=True, capture_output=True)
+        # a run stopped half-way may have left the work tree without the package folder
+        if not (tree / "midca").is_dir():
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "prune"], check=False, capture_output=True)
+            r = subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--force", "--detach", str(tree), rev],
+                               capture_output=True, text=True, check=False)
+            if r.returncode:
+                raise SystemExit(f"cannot check out the baseline {rev} in {tree}: "
+                                 f"{r.stderr.strip().splitlines()[-1:]}")
         package.mkdir(parents=True, exist_ok=True)
         (package / "midca").symlink_to(tree / "midca")
         for sub in ("planners", "explain", "robot", "kb"):       # pyproject.toml's package-dir
