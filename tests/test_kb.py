@@ -125,6 +125,25 @@ def test_a_remembered_answer_holds_for_other_values_of_only_the_parameters_it_di
     d.unload()
 
 
+def test_a_state_comes_back_as_the_canonical_texts_of_its_atoms(blocksworld, arsonist):
+    """Atoms written in one go and split at line ends: quotes, spaces and an escaped
+    newline survive, and each text reads back as the atom it was."""
+    state = ["clear('a\\nb')", "clear('x y')", "handempty", "on('it''s', b)", "ontable(b)"]
+    blocksworld.set_state(state)
+    texts = blocksworld.state()
+    assert texts == {"clear('a\\nb')", "clear('x y')", "handempty", "on('it\\'s',b)", "ontable(b)"}
+    same = prolog.once("maplist(term_string, _Xs, As), maplist(term_string, _Ys, Bs), "
+                       "msort(_Xs, _S), msort(_Ys, _S)", As=state, Bs=sorted(texts))
+    assert same["truth"] is True
+    # an event's γ gives its state back as one text: the same atoms as setting it does
+    world = ["block(b)", "ontable(b)", "clear(b)", "handempty", "free(arsonist)",
+             "arsonist(arsonist)"]
+    after = arsonist.apply_event(world, "lightonfire(arsonist, b)")
+    assert after.ok and after.state == frozenset(world) | {"onfire(b)"}
+    arsonist.set_state(after.state)
+    assert arsonist.state() == after.state
+
+
 def test_prolog_syntax_error_names_file_and_line(domain_copy):
     folder = domain_copy("blocksworld")
     path = folder / "domain.pl"

@@ -14,7 +14,7 @@
 :- use_module(library(lists), [member/2, nth1/3]).
 :- use_module(library(solution_sequences), [limit/2]).
 :- use_module(midca_pl(compile), [domain_action/6]).
-:- use_module(midca_pl(state), [kb_set_state/3, kb_state/2, apply_effects/3, fluent/2]).
+:- use_module(midca_pl(state), [kb_set_state/3, apply_effects/3, fluent/2]).
 :- use_module(midca_pl(store), [with_store/4, store_apply/2]).
 :- use_module(midca_pl(util), [term_text/2, text_term/2, pi_list/2, message_text/2,
                                 with_lean_stacks/1, release_stacks/0]).
@@ -258,9 +258,9 @@ kb_apply_event(M, State, Text, Result) :-
     kb_set_state(M, State, _),
     (   readable(Text, E), ground(E), holds(M, '$event'(E, Del, Add), preconditions(E))
     ->  apply_effects(M, Del, Add),
-        kb_state(M, Final),
+        state_text(M, Final),
         Result = _{ok:true, state:Final}
-    ;   kb_state(M, Before),
+    ;   state_text(M, Before),
         Result = _{ok:false, step:1, action:Text, reason:"the event's preconditions do not hold",
                    state:Before}
     ).

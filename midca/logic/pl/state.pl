@@ -23,7 +23,7 @@
 :- use_module(library(apply), [maplist/3, exclude/3]).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [member/2, append/3]).
-:- use_module(midca_pl(util), [term_text/2, text_term/2, pi_list/2, message_text/2, release_stacks/0]).
+:- use_module(midca_pl(util), [term_text/2, terms_texts/2, text_term/2, pi_list/2, message_text/2, release_stacks/0]).
 :- use_module(midca_pl(limits), [call_rule/3]).
 
 /** <module> A domain's state: the facts of its declared predicates
@@ -340,7 +340,8 @@ atom_problem(M, T, Why) :-
 %   Atoms are the texts of the facts that make up Module's state, sorted.
 
 kb_state(M, Atoms) :-
-    findall(S, ( fluent(M, N/A), functor(H, N, A), M:H, term_text(H, S) ), Atoms0),
+    findall(H, ( fluent(M, N/A), functor(H, N, A), M:H ), Facts),
+    terms_texts(Facts, Atoms0),
     sort(Atoms0, Atoms).
 
 %!  kb_set_goal(+Module, +Goal, -Errors) is det.

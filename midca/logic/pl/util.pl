@@ -1,6 +1,7 @@
 :- module(midca_util,
           [                                     % Atoms as text
             term_text/2,                        % ?Term, ?Text
+            terms_texts/2,                      % +Terms, -Texts
             text_term/2,                        % +Text, -Term
             pi_list/2,                          % +PIs, -Text
                                                 % Errors as text
@@ -53,6 +54,25 @@ term_text(T, S) :-
     ->  with_output_to(string(S), write_term(T, [quoted(true), spacing(standard)]))
     ;   term_string(T, S)
     ).
+
+%!  terms_texts(+Terms, -Texts) is det.
+%
+%   Texts are the texts of Terms, in order, as term_text/2 writes each:
+%   written into one text and split at the line ends (a quoted atom or
+%   string never holds a raw newline), as a text each costs a stream each.
+
+terms_texts([], []) :- !.
+terms_texts(Terms, Texts) :-
+    with_output_to(string(All), write_lines(Terms)),
+    split_string(All, "\n", "", Parts),
+    append(Texts, [""], Parts),
+    !.
+
+write_lines([]).
+write_lines([T|Ts]) :-
+    write_term(T, [quoted(true), spacing(standard)]),
+    nl,
+    write_lines(Ts).
 
 %!  text_term(+Text, -Term) is det.
 %
