@@ -5,12 +5,12 @@
             changing_predicates/2,              % +Module, -PIs
             event_predicates/2                  % +Module, -PIs
           ]).
-:- use_module(library(apply), [maplist/3]).
+:- use_module(library(apply), [maplist/3, maplist/4, foldl/4]).
 :- use_module(library(lists), [member/2, append/3]).
 :- use_module(library(prolog_code), [comma_list/2]).
 :- use_module(midca_pl(compile), [domain_action/6, owner/3]).
 :- use_module(midca_pl(state), [fluent/2, forget_state_text/1]).
-:- use_module(midca_pl(util), [term_text/2, text_term/2, goal_call/3, message_text/2]).
+:- use_module(midca_pl(util), [term_text/2, terms_texts/2, text_term/2, goal_call/3, message_text/2]).
 
 /** <module> Ground a domain's operators and events, for ASP
 
@@ -83,7 +83,8 @@ ground_events_for(M, Literals, Result) :-
                          member(A, Effects),
                          relaxed(Pre, M, g([operator, event], Changing, Why), event-H, Pos, Neg),
                          ground(H-Del-Add),
-                         instance_dict(H, Pos, Neg, Del, Add, D) ), Dicts0),
+                         D = i(H, Pos, Neg, Del, Add) ), Instances),
+            instance_dicts(Instances, Dicts0),
             sort(Dicts0, Dicts),
             Result = events(Dicts) ),
           Error,
@@ -132,9 +133,9 @@ grounded(What, M, Result) :-
     grounding(What, Kinds, Wanted, Subject, Why),
     changing(M, Kinds, Changing),
     catch(( closure(M, g(Kinds, Changing, Why), Found),
-            findall(D, ( member(a(Wanted, H, Pos, Neg, Del, Add), Found),
-                         instance_dict(H, Pos, Neg, Del, Add, D0),
-                         priced(What, M, H, D0, D) ), Dicts),
+            findall(i(H, Pos, Neg, Del, Add), member(a(Wanted, H, Pos, Neg, Del, Add), Found), Instances),
+            instance_dicts(Instances, Dicts0),
+            maplist(priced(What, M), Instances, Dicts0, Dicts),
             Result =.. [What, Dicts] ),
           Error,
           ground_error(Error, Subject, Result)).
@@ -286,7 +287,53 @@ goal_text(G, Text) :-
 %   clauses of axioms, a changing predicate.
 
 depends_on(M, G, Ch) :-
-    depends_on(M, G, Ch, []).
+    (   plain_call(M, G, N, A)
+    ->  term_hash(N/A-Ch, H),
+        (   depends_(H, M, N/A, Ch, Depends)
+        ->  true
+        ;   functor(Head, N, A),
+            ( depends_on(M, Head, Ch, []) -> Depends = true ; Depends = false ),
+            assertz(depends_(H, M, N/A, Ch, Depends))
+        ),
+        Depends == true
+    ;   depends_on(M, G, Ch, [])
+    ).
+
+%   depends_(Hash, Module, Name/Arity, Changing, Depends): whether a call
+%   of Name/Arity in Module depends on the changing predicates Changing;
+%   Hash is term_hash/2 of Name/Arity-Changing.  A plain call (no control
+%   construct, no meta-predicate) depends on them or not whatever its
+%   arguments, and grounding asks of each literal of every instance of
+%   every operator, again at each round of the closure.  Kept until the
+%   module is unloaded (its code fixes the answers).
+:- dynamic depends_/5, plain_/4.
+
+plain_call(M, G, N, A) :-
+    callable(G),
+    G \= _:_,
+    functor(G, N, A),
+    (   plain_(M, N, A, Plain)
+    ->  true
+    ;   functor(G0, N, A),
+        (   \+ control(G0),
+            \+ predicate_property(M:G0, meta_predicate(_))
+        ->  Plain = true
+        ;   Plain = false
+        ),
+        assertz(plain_(M, N, A, Plain))
+    ),
+    Plain == true.
+
+control((_, _)).
+control((_ ; _)).
+control((_ -> _)).
+control((_ *-> _)).
+control(\+ _).
+
+:- multifile midca_load:unloading/1.
+midca_load:unloading(M) :-
+    retractall(depends_(_, M, _, _, _)),
+    retractall(plain_(M, _, _, _)).
 
 depends_on(M, G, Ch, Seen) :-
     goal_call(M, G, Call),
@@ -308,14 +355,36 @@ depends_on(M, G, Ch, Seen) :-
 %   the HTN planner counts it); an event's as it is.
 
 priced(events, _, _, D, D).
-priced(actions, M, H, D0, D) :-
+priced(actions, M, i(H, _, _, _, _), D0, D) :-
     (   current_predicate(M:cost/2), M:cost(H, C0), number(C0) -> C = C0 ; C = 1 ),
     !,
     D = D0.put(cost, C).
 
-instance_dict(H, Pos, Neg, Del, Add, _{name:HT, pre:PT, pre_not:NT, del:DT, add:AT}) :-
-    term_text(H, HT),
-    maplist(term_text, Pos, PT),
-    maplist(term_text, Neg, NT),
-    maplist(term_text, Del, DT),
-    maplist(term_text, Add, AT).
+%   instance_dicts(+Instances, -Dicts): a dict for each i(Head, Pos, Neg,
+%   Del, Add), with keys name, pre, pre_not, del and add (texts).  Every
+%   text of all of them is written in one go (terms_texts/2): a stream a
+%   text was half of grounding a small world's operators.
+
+instance_dicts(Instances, Dicts) :-
+    foldl(instance_terms, Instances, All, []),
+    terms_texts(All, Texts),
+    instance_texts(Instances, Texts, Dicts).
+
+instance_terms(i(H, Pos, Neg, Del, Add), [H|T0], T) :-
+    append(Pos, T1, T0),
+    append(Neg, T2, T1),
+    append(Del, T3, T2),
+    append(Add, T, T3).
+
+instance_texts([], [], []).
+instance_texts([i(_, Pos, Neg, Del, Add)|Is], [HT|T0],
+               [_{name:HT, pre:PT, pre_not:NT, del:DT, add:AT}|Ds]) :-
+    texts_of(Pos, T0, PT, T1),
+    texts_of(Neg, T1, NT, T2),
+    texts_of(Del, T2, DT, T3),
+    texts_of(Add, T3, AT, T4),
+    instance_texts(Is, T4, Ds).
+
+texts_of([], Ts, [], Ts).
+texts_of([_|Xs], [T|Ts], [T|Texts], Rest) :-
+    texts_of(Xs, Ts, Texts, Rest).
