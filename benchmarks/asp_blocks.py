@@ -15,10 +15,12 @@ problem and the medians per size (seconds, the ratio midca/peer), or JSON with -
 
     .venv/bin/python benchmarks/asp_blocks.py                    # 10, 12, 15, 20 blocks, seeds 1-3
     .venv/bin/python benchmarks/asp_blocks.py --sizes 10 12 --seeds 5
+    .venv/bin/python benchmarks/asp_blocks.py --sizes 10 --seeds 5 --repeats 5   # small: median of 5
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import re
 import statistics
@@ -126,7 +128,7 @@ def as_actions(init: list[str], moves: list[tuple[str, str]]) -> list[str]:
     return actions
 
 
-def run(sizes, seeds, seconds, progress) -> dict:
+def run(sizes, seeds, seconds, progress, repeats: int = 1) -> dict:
     bw = Domain.load("blocksworld")
     init, goal = problem(bw, 4, 0)                      # warm both up: imports, first loads
     plan(bw, init, goal, planner="asp")
@@ -135,11 +137,21 @@ def run(sizes, seeds, seconds, progress) -> dict:
     for n in sizes:
         for seed in seeds:
             init, goal = problem(bw, n, seed)
-            peer_s, moves = peer(init, goal, seconds)
+            # each planner in turn, `repeats` times: a problem's time is its median (the
+            # same plans each time; only the times vary, on a shared machine)
+            peer_times, midca_times = [], []
+            for _ in range(repeats):
+                peer_s, moves = peer(init, goal, seconds)
+                peer_times.append(peer_s)
+                result = plan(bw, init, goal, Limits(max_seconds=seconds, max_horizon=4 * n),
+                              planner="asp")
+                midca_times.append(result.seconds)
+            peer_s = statistics.median(peer_times)
+            if isinstance(result, Plan):
+                result = dataclasses.replace(result, seconds=statistics.median(midca_times))
             if moves is not None:
                 v = validate(bw, init, as_actions(init, moves), goal)
                 assert v.ok, f"the peer's plan fails: {v.reason}"
-            result = plan(bw, init, goal, Limits(max_seconds=seconds, max_horizon=4 * n), planner="asp")
             found = isinstance(result, Plan) and result.stats.get("optimal", False)
             if isinstance(result, Plan):
                 v = validate(bw, init, result.actions, goal)
@@ -209,13 +221,18 @@ def main(argv=None) -> int:
     p.add_argument("--sizes", type=int, nargs="+", default=SIZES, help="numbers of blocks")
     p.add_argument("--seeds", type=int, default=3, help="problems per size: seeds 1..N (default 3)")
     p.add_argument("--seconds", type=float, default=60, help="time limit per planner and problem")
+    p.add_argument("--repeats", type=int, default=1,
+                   help="solves of each problem by each planner, in turn; its time is their median "
+                        "(default 1)")
     p.add_argument("--json", action="store_true")
     args = p.parse_args(argv)
+    if args.repeats < 1:
+        p.error("--repeats must be at least 1")
 
     def progress(line):
         print(line, file=sys.stderr, flush=True)
 
-    results = run(args.sizes, range(1, args.seeds + 1), args.seconds, progress)
+    results = run(args.sizes, range(1, args.seeds + 1), args.seconds, progress, args.repeats)
     if args.json:
         print(json.dumps(results, indent=2))
     else:
