@@ -79,7 +79,7 @@ class Agent:
         self.ctx = Context(self.domain, self.vocabulary, self.world, strategies[self.strategy],
                            schedule, repeats, Explainer(self.domain, self.params["history"]),
                            self.params)
-        self.meta_ctx = MetaContext(self.meta_domain, Explainer(self.meta_domain, 1), Expectations(),
+        self.meta_ctx = MetaContext(self.meta_domain, Explainer(self.meta_domain, 1), Expectations.shared(),
                                     ObjectControl(self.memory, PLANNERS, self.vocabulary),
                                     self.trace, self.params)
         self.cycle = 0

@@ -7,6 +7,7 @@ exchanged with Prolog as text in canonical Prolog syntax (`p(a,b)`).
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 from contextlib import contextmanager
@@ -15,14 +16,16 @@ from importlib.resources import files
 from pathlib import Path
 from typing import ClassVar, Iterable
 
-from midca.logic import asp_check, prolog
+from midca.logic import asp_check, prolog, stamps
 from midca.errors import Finding, KbError, UnknownDomain
 
 State = frozenset  # of atom texts, e.g. frozenset({"at(p1,hall)", "free_hands"})
 
 
+@functools.cache
 def domains_root() -> Path:
-    """The folder of the domains that ship with midca."""
+    """The folder of the domains that ship with midca (where the package is: fixed for
+    the process)."""
     return Path(str(files("midca.kb"))) / "domains"
 
 
@@ -34,8 +37,8 @@ def shipped_domains() -> dict[str, Path]:
     the scenarios under kb/scenarios/ (domains set up to show one behaviour, such as
     broken-planner) and `meta`, the meta level's knowledge in kb/meta/."""
     kb = domains_root().parent
-    found = {p.name: p for root in (kb / "domains", kb / "scenarios") if root.is_dir()
-             for p in root.iterdir() if p.is_dir() and not p.name.startswith(("_", "."))}
+    found = {name: root / name for root in (kb / "domains", kb / "scenarios")
+             for name in stamps.subfolders(root) if not name.startswith(("_", "."))}
     return {**found, META: kb / META}
 
 
@@ -87,7 +90,7 @@ def _fingerprint(paths: Iterable[Path], trusted: bool) -> str:
     """What a loaded domain's answers depend on: its files' contents, and trust."""
     h = hashlib.sha1(b"trusted" if trusted else b"sandboxed")
     for path in paths:
-        h.update(str(path).encode() + b"\0" + Path(path).read_bytes() + b"\0")
+        h.update(str(path).encode() + b"\0" + stamps.digest(path).encode() + b"\0")
     return h.hexdigest()
 
 
@@ -102,10 +105,7 @@ IDLE_KEPT = 8              # modules at most, the oldest unloaded first
 def _files_digest(paths: Iterable[str]) -> str:
     h = hashlib.sha1()
     for path in paths:
-        try:
-            h.update(path.encode() + b"\0" + Path(path).read_bytes() + b"\0")
-        except OSError:
-            h.update(path.encode() + b"\0gone\0")
+        h.update(path.encode() + b"\0" + stamps.digest(path).encode() + b"\0")
     return h.hexdigest()
 
 

@@ -1,11 +1,13 @@
 """Monitor: τ -> τ1, the trace facts of the object level's last phase (kb/meta/expect.lp)."""
 from __future__ import annotations
 
+import threading
 from importlib.resources import files
 
 import clingo
 
 from midca.cycle.phase import Phase
+from midca.logic import stamps
 
 EXPECTATIONS = files("midca.kb") / "meta" / "expect.lp"
 
@@ -15,7 +17,21 @@ class Expectations:
 
     `phases` are the object-level phases the expectations speak of (its phase_name/1)."""
 
+    _SHARED: dict[tuple[str, str], "Expectations"] = {}
+
+    @classmethod
+    def shared(cls, path=EXPECTATIONS) -> "Expectations":
+        """The one instance of this process for the file as it is now: its answers depend
+        on the file and the facts alone, so the agents of a process (an experiment's runs)
+        share its grounding and the answers it found (a lock keeps their checks apart)."""
+        key = (str(path), stamps.digest(str(path)))
+        found = cls._SHARED.get(key)
+        if found is None:
+            found = cls._SHARED[key] = cls(path)
+        return found
+
     def __init__(self, path=EXPECTATIONS):
+        self._lock = threading.Lock()
         self.control = clingo.Control(["--warn=none"])
         self.control.load(str(path))
         self.control.ground([("base", [])])
@@ -32,7 +48,10 @@ class Expectations:
         true = frozenset(self.externals.keys() & set(facts))
         known = self._answers.get(true)
         if known is None:
-            known = self._answers[true] = self._solve(true)
+            with self._lock:
+                known = self._answers.get(true)
+                if known is None:
+                    known = self._answers[true] = self._solve(true)
         return list(known)
 
     def _solve(self, true: frozenset) -> tuple[str, ...]:
