@@ -459,9 +459,10 @@ def test_a_second_run_on_the_domain_refuses_to_start_and_the_first_scores_as_alo
     import json
     first_dir = tmp_path / "first"
     first_dir.mkdir()
+    # 40 cycles: time enough for the second run to start and stop while the first goes on
     first = subprocess.Popen([str(MIDCA), "run", "--robot", "sim", "--strategy", "exogenous", "--set",
-                              "fire_probability=0", "--trace", "t.jsonl", "--json"], cwd=first_dir,
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                              "fire_probability=0", "--cycles", "40", "--trace", "t.jsonl", "--json"],
+                             cwd=first_dir, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         trace, deadline = first_dir / "t.jsonl", time.monotonic() + 90
         while time.monotonic() < deadline and first.poll() is None and \
@@ -479,4 +480,8 @@ def test_a_second_run_on_the_domain_refuses_to_start_and_the_first_scores_as_alo
     assert first.returncode == 0, err
     assert "Traceback" not in err
     summary = json.loads(out)
-    assert (summary["score"], summary["towers"]) == (35, 10)
+    from midca.cycle.agent import Agent                  # the built-in world, alone
+    with Agent.for_domain("arsonist", "exogenous", 0, settings={"fire_probability": 0}) as alone:
+        expected = alone.run(40)
+    assert (summary["score"], summary["towers"]) == (expected["score"], expected["towers"])
+    assert summary["towers"] >= 4
