@@ -424,7 +424,7 @@ def test_a_problem_without_its_type_facts_is_refused_naming_the_objects(tmp_path
 def test_a_problem_too_big_for_the_stacks_is_an_error_not_a_crash(tmp_path):
     """Here the stacks are made small; a 150 MB problem meets the default 1 GB the same way."""
     problem = tmp_path / "big.pl"
-    atoms = ",\n".join(f"block(b{i}), ontable(b{i}), clear(b{i})" for i in range(20000))
+    atoms = ",\n".join(f"block(b{i}), ontable(b{i}), clear(b{i})" for i in range(60000))
     problem.write_text(f"init([handempty,\n{atoms}]).\ngoal([on(b1, b2)]).\n")
     limit = prolog.once("current_prolog_flag(stack_limit, L)")["L"]
     prolog.once("set_prolog_flag(stack_limit, 8_000_000)")

@@ -8,7 +8,7 @@
 :- use_module(library(lists), [append/3, member/2]).
 :- use_module(midca_pl(source), [collect_findings/2, note/5, note_read_error/2, read_error_ends/4, included_file/4,
                                          with_include_roots/2]).
-:- use_module(midca_pl(util), [term_text/2, release_stacks/0]).
+:- use_module(midca_pl(util), [term_text/2, terms_texts/2, release_stacks/0]).
 
 /** <module> Problem files: reading them, and writing the ones a generator draws
 
@@ -112,7 +112,7 @@ open_tasks(Tasks) :-
 problem_fact(T, File, Line, Key, Texts) :-
     (   T =.. [Key, List], memberchk(Key, [init, goal, tasks])
     ->  (   is_list(List), ( ground(List) ; Key == tasks, open_tasks(List) )
-        ->  maplist(term_text, List, Texts)
+        ->  terms_texts(List, Texts)
         ;   Key == tasks
         ->  note(error, File, Line, "tasks/1 must hold a list of tasks, each variable in one task only", []), fail
         ;   note(error, File, Line, "~w/1 must hold a list of ground atoms", [Key]), fail
