@@ -86,12 +86,9 @@ def _frozen(question: tuple) -> tuple:
                  tuple(x) if isinstance(x, (list, tuple)) else x for x in question)
 
 
-def _fingerprint(paths: Iterable[Path], trusted: bool) -> str:
+def _fingerprint(paths: Iterable[str | Path], trusted: bool) -> str:
     """What a loaded domain's answers depend on: its files' contents, and trust."""
-    h = hashlib.sha1(b"trusted" if trusted else b"sandboxed")
-    for path in paths:
-        h.update(str(path).encode() + b"\0" + stamps.digest(path).encode() + b"\0")
-    return h.hexdigest()
+    return _files_digest(paths, b"trusted" if trusted else b"sandboxed")
 
 
 # Loaded modules of untrusted domains, emptied (kb_idle/2), by fingerprint: loading the
@@ -102,10 +99,12 @@ _IDLE: dict[str, list[tuple[str, tuple[str, ...], str, list[Finding]]]] = {}
 IDLE_KEPT = 8              # modules at most, the oldest unloaded first
 
 
-def _files_digest(paths: Iterable[str]) -> str:
-    h = hashlib.sha1()
+def _files_digest(paths: Iterable[str | Path], salt: bytes = b"") -> str:
+    """One digest of the files' paths and contents (stamps.digest: not read again while
+    unchanged)."""
+    h = hashlib.sha1(salt)
     for path in paths:
-        h.update(path.encode() + b"\0" + stamps.digest(path).encode() + b"\0")
+        h.update(str(path).encode() + b"\0" + stamps.digest(path).encode() + b"\0")
     return h.hexdigest()
 
 
@@ -200,7 +199,7 @@ class Domain:
             raise KbError(f"{folder}: no Prolog files (*.pl): not a domain folder")
         trusted = trusting() if trust is None else trust
         patterns = sorted(folder.glob("*.lp"))
-        fingerprint = _fingerprint(sorted(folder.glob("*.pl")) + patterns, trusted)
+        fingerprint = _fingerprint(pl_files + patterns, trusted)
         idle = _take_idle(fingerprint)
         if idle is not None:
             module, found = idle

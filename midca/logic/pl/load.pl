@@ -14,7 +14,7 @@
               [ collect_findings/2, note/5, source/5, note_read_error/2, read_error_ends/4, add_source/5,
                 forget_sources/1, included_file/4, with_include_roots/2, trust/1, trusted/1
               ]).
-:- use_module(midca_pl(state), [declare_state/1, forget_state/1, forget_state_text/1, fluent/2]).
+:- use_module(midca_pl(state), [declare_state/1, clear_state/1, forget_state/1, fluent/2]).
 :- use_module(midca_pl(gamma), [forget_actions/1]).
 :- use_module(midca_pl(util), [message_text/2]).
 
@@ -169,9 +169,8 @@ kb_idle(M, Files) :-
     \+ trusted(M),
     loaded_(M, AsLoaded, Files),
     AsLoaded \== none,
-    forall(fluent(M, N/A), ( functor(H, N, A), retractall(M:H) )),
+    clear_state(M),
     retractall(M:goal(_)),
-    forget_state_text(M),
     forget_actions(M),
     still_as_loaded(M, AsLoaded).
 

@@ -17,6 +17,7 @@
             change/3,                           % +Module, +Deletes, +Adds
             change/5,                           % +Module, +Deletes, +Adds, -Removed, -Added
             apply_effects/3,                    % +Module, +Deletes, +Adds
+            clear_state/1,                      % +Module
             forget_state_text/1,                % +Module
             forget_state/1                      % +Module
           ]).
@@ -172,13 +173,8 @@ typed_argument(M, N/A, I, T) :-
 
 kb_set_state(M, Atoms, []) :-
     text(Atoms),
-    state_text_(M, Text), Text == Atoms,     % already the state: nothing to redo
+    known_state(M, Atoms, _),
     !.
-kb_set_state(M, Atoms, []) :-
-    text(Atoms),
-    read_before(M, Atoms, _, Sorted),
-    !,
-    set_facts(M, Atoms, Sorted).
 kb_set_state(M, Atoms, Errors) :-
     (   text(Atoms)                   % the whole state as one text "[a,b]": one parse
     ->  (   catch(term_string(List, Atoms), _, fail), is_list(List)
@@ -203,14 +199,32 @@ set_state(M, Text, Atoms, Errors) :-
     ;   set_facts(M, none, Sorted)
     ).
 
+%   known_state(+M, +Text, ?Count): Text is M's state already, or was read
+%   before (as a list of Count atoms): M's state is made it without reading
+%   it again.
+
+known_state(M, Text, _) :-
+    state_text_(M, Text0), Text0 == Text,     % already the state: nothing to redo
+    !.
+known_state(M, Text, Count) :-
+    read_before(M, Text, Count, Sorted),
+    set_facts(M, Text, Sorted).
+
 %   set_facts(+M, +Text, +Sorted): the sorted facts are M's state, whose
 %   text is Text (none: not known).
 
 set_facts(M, Text, Sorted) :-
-    forget_state_text(M),
-    forall(fluent(M, N/A), ( functor(H, N, A), retractall(M:H) )),
+    clear_state(M),
     forall(member(T, Sorted), assertz(M:T)),
     (   Text \== none -> assertz(state_text_(M, Text)) ; true ).
+
+%!  clear_state(+Module) is det.
+%
+%   Module's state is empty: no fact of any of its fluents.
+
+clear_state(M) :-
+    forget_state_text(M),
+    forall(fluent(M, N/A), ( functor(H, N, A), retractall(M:H) )).
 
 %   read_(Module, Hash, Text, Count, Sorted): Text, read and checked
 %   before as a list of Count atoms, is the state of the sorted facts
@@ -251,11 +265,8 @@ remember_read(M, Text, Count, Sorted) :-
 
 kb_set_state(M, Text, Count, Errors) :-
     must_be(nonneg, Count),
-    (   state_text_(M, Text0), Text0 == Text
+    (   known_state(M, Text, Count)
     ->  Errors = []
-    ;   read_before(M, Text, Count, Sorted)
-    ->  set_facts(M, Text, Sorted),
-        Errors = []
     ;   joined_list(Text, Count, Atoms),
         set_state(M, Text, Atoms, [])
     ->  Errors = [],
