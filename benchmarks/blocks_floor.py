@@ -6,15 +6,17 @@ same Home / Stuck / Done bookkeeping, taken in the same order, so that it finds 
 plan midca finds.  It has no HTN engine, no search and no backtracking: it is what the
 methods cost when nothing general stands between them and the machine, the floor that
 midca's engine is measured against.  `floor_check` checks a plan by simulation the same
-plain way (the four operators on a set of atoms).
+plain way (the four operators on a set of atoms).  benchmarks/blocks_floor.pl is the same
+again as a bare Prolog loop (the methods' own axioms, the state as dynamic facts, no
+engine): what the methods cost in SWI-Prolog itself, run in this process through janus.
 
 For each size, random problems (midca's generator, fixed seeds) are written to files and
 solved twice: by `midca plan blocksworld FILE --json` in a process of its own (its peak
 memory measured by the operating system; its planning and checking times as midca reports
-them), and by the floor in this process.  Every plan is checked by simulation: midca's by
-`midca plan` itself (γ), the floor's by `floor_check`, and the two plans are compared.
-Prints medians per size: seconds (plan, check, the whole `midca plan` process), the ratio
-midca/floor, plan lengths, peak memory; --json for the rows.
+them), and by both floors in this process.  Every plan is checked by simulation: midca's by
+`midca plan` itself (γ), the floor's by `floor_check`, and the plans are compared.
+Prints medians per size: seconds (plan, check, the whole `midca plan` process), the ratios
+midca/floor and Prolog floor/floor, plan lengths, peak memory; --json for the rows.
 
     .venv/bin/python benchmarks/blocks_floor.py                  # 1,000 / 10,000 / 100,000
     .venv/bin/python benchmarks/blocks_floor.py --sizes 1000,10000 --seeds 3
@@ -177,6 +179,16 @@ def floor_check(init: list[str], plan: list[str], goal: list[str]) -> bool:
     return set(goal) <= state
 
 
+def prolog_floor_plan(init: list[str], goal: list[str]) -> list[str] | None:
+    """The plan of blocks_floor.pl's bare Prolog loop for init and goal (atom texts)."""
+    from midca.logic import prolog
+    jn = prolog.janus()
+    if not jn.query_once("current_predicate(blocks_floor:floor_plan/3)")["truth"]:
+        jn.query_once("use_module(F)", {"F": str(HERE / "blocks_floor.pl")})
+    r = jn.query_once("blocks_floor:floor_plan(I, G, P)", {"I": init, "G": goal})
+    return r["P"].splitlines() if r["truth"] else None
+
+
 def midca_plan(problem: Path, scratch: Path) -> dict:
     """`midca plan blocksworld PROBLEM --json` in a process of its own: what it reports,
     with the process's wall time and peak resident memory (from wait4, this child only)."""
@@ -222,23 +234,31 @@ def run(sizes, seeds, folder: Path, progress) -> list[dict]:
             started = time.perf_counter()
             floor_ok = fp is not None and floor_check(init, fp, goal)
             floor_check_seconds = time.perf_counter() - started
+            started = time.perf_counter()
+            pl = prolog_floor_plan(init, goal)
+            prolog_seconds = time.perf_counter() - started
             assert m["status"] == "plan" and m["valid"] is True, f"midca: {m['status']}, valid {m['valid']}"
             assert floor_ok, "the floor's plan does not hold when simulated"
+            assert pl == fp, "the Prolog floor's plan is not the floor's"
             runs.append({**{k: v for k, v in m.items() if k != "plan"}, "length": len(m["plan"]),
                          "floor_seconds": floor_seconds, "floor_check_seconds": floor_check_seconds,
-                         "floor_length": len(fp), "same_plan": m["plan"] == fp})
+                         "floor_length": len(fp), "prolog_floor_seconds": prolog_seconds,
+                         "same_plan": m["plan"] == fp})
             r = runs[-1]
             progress(f"{n} blocks, seed {seed}: midca plan {r['plan_seconds']:.3f} s + check "
                      f"{r['check_seconds']:.3f} s ({r['process_seconds']:.2f} s, {r['peak_mb']:.0f} MB), "
                      f"floor {floor_seconds:.3f} s + {floor_check_seconds:.3f} s, "
+                     f"Prolog floor {prolog_seconds:.3f} s, "
                      f"{'same plan' if r['same_plan'] else 'other plan'}")
         row = {"blocks": n, "problems": len(runs)}
         for key in ("plan_seconds", "check_seconds", "process_seconds", "peak_mb", "length",
-                    "floor_seconds", "floor_check_seconds", "floor_length"):
+                    "floor_seconds", "floor_check_seconds", "floor_length", "prolog_floor_seconds"):
             row[key] = median([r[key] for r in runs])
         row["ratio_plan"] = median([r["plan_seconds"] / r["floor_seconds"] for r in runs])
         row["ratio_plan_check"] = median([(r["plan_seconds"] + r["check_seconds"])
                                           / (r["floor_seconds"] + r["floor_check_seconds"]) for r in runs])
+        row["ratio_prolog_floor"] = median([r["prolog_floor_seconds"] / r["floor_seconds"] for r in runs])
+        row["ratio_plan_prolog_floor"] = median([r["plan_seconds"] / r["prolog_floor_seconds"] for r in runs])
         row["same_plans"] = sum(r["same_plan"] for r in runs)
         row["us_per_block"] = row["plan_seconds"] / n * 1e6
         rows.append(row)
@@ -246,17 +266,20 @@ def run(sizes, seeds, folder: Path, progress) -> list[dict]:
 
 
 def show(rows) -> None:
-    print("\nRandom blocks-world problems, medians per size: midca (a `midca plan` process) and the "
-          "plain-Python floor")
+    print("\nRandom blocks-world problems, medians per size: midca (a `midca plan` process), the "
+          "plain-Python floor and the bare Prolog loop (PL)")
     print(f"{'blocks':>7} {'n':>2} {'plan s':>8} {'check s':>8} {'process s':>9} {'peak MB':>8} "
-          f"{'floor s':>8} {'floor ck':>8} {'x plan':>7} {'x p+c':>6} {'us/block':>8} "
-          f"{'length':>7} {'floor len':>9} {'same':>5}")
+          f"{'floor s':>8} {'floor ck':>8} {'PL s':>7} {'x plan':>7} {'x p+c':>6} {'PL x':>5} "
+          f"{'x PL':>5} {'us/block':>8} {'length':>7} {'floor len':>9} {'same':>5}")
     for r in rows:
         print(f"{r['blocks']:>7} {r['problems']:>2} {r['plan_seconds']:>8.3f} {r['check_seconds']:>8.3f} "
               f"{r['process_seconds']:>9.2f} {r['peak_mb']:>8.0f} {r['floor_seconds']:>8.3f} "
-              f"{r['floor_check_seconds']:>8.3f} {r['ratio_plan']:>7.1f} {r['ratio_plan_check']:>6.1f} "
+              f"{r['floor_check_seconds']:>8.3f} {r['prolog_floor_seconds']:>7.3f} {r['ratio_plan']:>7.1f} "
+              f"{r['ratio_plan_check']:>6.1f} {r['ratio_prolog_floor']:>5.1f} {r['ratio_plan_prolog_floor']:>5.1f} "
               f"{r['us_per_block']:>8.1f} {r['length']:>7g} {r['floor_length']:>9g} "
               f"{r['same_plans']:>2}/{r['problems']}")
+    print("x plan, x p+c: midca / the Python floor (planning; planning and checking); PL x: the Prolog "
+          "floor / the Python floor; x PL: midca's planning / the Prolog floor")
     if len(rows) > 1:
         first, last = rows[0], rows[-1]
         print(f"midca's planning time per block, {last['blocks']:,} against {first['blocks']:,} blocks: "
