@@ -1,0 +1,39 @@
+"""The floors benchmarks/blocks_floor.py measures midca against find midca's very plans.
+
+The benchmark's ratios mean something only if its plain-Python and bare-Prolog floors
+run the same methods as kb/domains/blocksworld/methods.pl: same plan, action for action,
+and a plan that holds when simulated.  No time is measured here."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+from midca.planners import plan
+
+from conftest import random_problem
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+import blocks_floor  # noqa: E402
+
+
+@pytest.mark.parametrize("blocks,seed", [(1, 1), (12, 2), (150, 3), (400, 4)])
+def test_both_floors_find_midcas_plan_and_it_holds(blocksworld, blocks, seed):
+    init, goal = random_problem(blocksworld, blocks, seed)
+    init = sorted(init)                        # the order midca stores a state in
+    midca = plan(blocksworld, init, goal)
+    python = blocks_floor.floor_plan(init, goal)
+    prolog = blocks_floor.prolog_floor_plan(init, goal)
+    assert python == list(midca.actions)
+    assert prolog == python
+    assert blocks_floor.floor_check(init, python, goal)
+
+
+def test_the_floor_check_refuses_a_plan_that_does_not_hold(blocksworld):
+    init, goal = random_problem(blocksworld, 20, 5)
+    init = sorted(init)
+    actions = blocks_floor.floor_plan(init, goal)
+    assert actions and blocks_floor.floor_check(init, actions, goal)
+    assert not blocks_floor.floor_check(init, actions[1:], goal)
+    assert not blocks_floor.floor_check(init, actions[:-1], goal)
