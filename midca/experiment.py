@@ -21,6 +21,7 @@ import multiprocessing
 import os
 import signal
 import statistics
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -358,11 +359,23 @@ def write_csv(results: list[dict], path: Path, fields: list[str] | None = None) 
         w.writerows(results)
 
 
+def warm_plot() -> threading.Thread:
+    """Import what plot() needs in a thread of its own, to call while the runs go on: the
+    import takes half a second that this process would otherwise spend at the end, after
+    the runs, while it spends the runs waiting for results."""
+    thread = threading.Thread(target=_figure_class, name="midca-warm-plot", daemon=True)
+    thread.start()
+    return thread
+
+
+def _figure_class():
+    from matplotlib.figure import Figure      # no pyplot: no global figure or backend state
+    return Figure
+
+
 def plot(cells: dict, path: Path, exp: Experiment, cycles: int) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=120)
+    fig = _figure_class()(figsize=(6.4, 4.2), dpi=120)
+    ax = fig.subplots()
     markers = "os^DvP*X"
     for i, strategy in enumerate(exp.strategies):
         xs = sorted(x for s, x in cells if s == strategy)
@@ -378,5 +391,4 @@ def plot(cells: dict, path: Path, exp: Experiment, cycles: int) -> None:
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    fig.savefig(path)                         # a PNG through Agg, as its suffix says

@@ -64,7 +64,8 @@ def run(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     with _progress(total) as progress:
         results = experiment.run_grid(exp, seeds, cycles, not args.no_meta, csv_path, engine=args.engine,
-                                      jobs=jobs, scheduler=scheduler, resume=args.resume, progress=progress)
+                                      jobs=jobs, scheduler=scheduler, resume=args.resume,
+                                      progress=_warming_plot(progress))
     seconds = time.perf_counter() - started
     cells = experiment.table(results, exp)
     experiment.plot(cells, png_path, exp, cycles)
@@ -91,6 +92,20 @@ def _scheduler(args: argparse.Namespace) -> str | None:
         return None
     import dask
     return dask.config.get("scheduler-address", None) or None
+
+
+def _warming_plot(progress):
+    """progress, that also has the figure's modules imported, in a thread, once the first
+    run is done: by then the workers are up, and this process only waits for their results
+    (while they start, the import would hold them up)."""
+    from midca import experiment
+    warming = []
+
+    def report(done: int, all_: int) -> None:
+        if not warming:
+            warming.append(experiment.warm_plot())
+        progress(done, all_)
+    return report
 
 
 @contextlib.contextmanager
