@@ -23,7 +23,8 @@ when the last one took longer to ground than the time left) and whose solving is
 cancelled at the deadline.  A plan's stats: `horizon`, its
 length; `steps`, the steps it took (fewer than its actions with two-phase steps);
 `optimal`, False when a limit stopped the search after a plan was found but before it
-was shown that none costs less; `two_phase`, whether steps were of two phases.
+was shown that none costs less; `two_phase`, whether steps were of two phases; `satelite`,
+the step after which SatELite preprocessing was switched on (None if it never was).
 """
 from __future__ import annotations
 
@@ -45,6 +46,12 @@ from midca.planners.asp_analysis import Action, Task
 
 ENCODING = files("midca.planners") / "asp.lp"
 SATELITE = "2,iter=20,occ=25,time=240,size=4000"     # trendy's SatELite preprocessing
+# SatELite there but idle: it runs only on a program of under a thousand clauses.  A search
+# begins with it so, not with it off: clasp crashed the process (a segmentation fault) when
+# SatELite was turned on in the middle of a multi-shot search begun without it; begun with
+# it idle, its limits can be raised between solve calls (tests/test_planners.py has the
+# problem that crashed)
+IDLE_SATELITE = "2,iter=20,occ=25,time=240,size=1"
 # Conflicts in one horizon's search from which SatELite pays: counted, not timed, so that
 # the same problem is always solved the same way (at 10 blocks a horizon meets at most 27;
 # the hard 20-block problems thousands).
@@ -331,7 +338,7 @@ class _Search:
         # horizon's search is easy, it costs more than it saves (a third of the solving time
         # at 10 to 15 blocks); it is turned on once a horizon meets SATELITE_CONFLICTS (it
         # then halves the time of the hard 20-block problems)
-        ctl = clingo.Control(["--warn=none", "--configuration=trendy", "--sat-prepro=no"])
+        ctl = clingo.Control(["--warn=none", "--configuration=trendy", f"--sat-prepro={IDLE_SATELITE}"])
         ctl.load(str(ENCODING))
         ctl.add("base", [], facts)
         started = time.monotonic()
@@ -340,7 +347,7 @@ class _Search:
         base = grounding = time.monotonic() - started   # what a call took: the next is alike
         best: tuple[int, list[clingo.Symbol]] | None = None
         steps = 0
-        prepro = False
+        self.satelite = None
         while True:
             if best is not None and self.lower_bound(steps) >= best[0]:
                 return self.found(best, optimal=True)
@@ -387,9 +394,9 @@ class _Search:
                                    f"at horizon {self.fewest_actions(steps)}",
                                    stats={"horizon": self.fewest_actions(steps)}, timed_out=True)
                 handle.get()
-            if not prepro and conflicts(ctl) >= SATELITE_CONFLICTS:
+            if self.satelite is None and conflicts(ctl) >= SATELITE_CONFLICTS:
                 ctl.configuration.sat_prepro = SATELITE
-                prepro = True
+                self.satelite = steps
             if models and (best is None or models[-1][0] < best[0]):
                 best = models[-1]
             ctl.release_external(query)
@@ -410,7 +417,8 @@ class _Search:
         cost = sum(self.costs[n] for n in names)
         last = max((t for (t, _), _ in order), default=0)
         return Plan(names, cost, stats={"horizon": len(names), "steps": last, "optimal": optimal,
-                                        "two_phase": self.tunnel is not None})
+                                        "two_phase": self.tunnel is not None,
+                                        "satelite": self.satelite})
 
     @staticmethod
     def relations(x: int, atoms: list[frozenset[int]]) -> list[str]:

@@ -421,6 +421,28 @@ def cost_of(domain, actions) -> float:
                            "-> true ; C = 1 )", M=domain.module, T=a)["C"] for a in actions)
 
 
+def test_asp_switching_satelite_on_midway_neither_crashes_nor_loses_the_optimum(
+        blocksworld, tmp_path, monkeypatch):
+    # SatELite preprocessing is switched on once a horizon's search gets hard.  Switched
+    # on in the middle of clasp's multi-shot search it crashed the process (a segmentation
+    # fault): seen on this problem once the encoding lacks its redundant invariants, which
+    # makes the search hard enough to switch.
+    from midca.planners import asp
+    text = asp.ENCODING.read_text()
+    for rule in (":- group(G), #count{ F : member(G,F), holds(F,t) } > 1.",
+                 ":- mutex(F,G), holds(F,t), holds(G,t)."):
+        assert rule in text
+        text = text.replace(rule, "")
+    (tmp_path / "asp.lp").write_text(text)
+    init, goal = random_problem(blocksworld, 10, 5)
+    shortest = plan(blocksworld, init, goal, planner="asp")
+    monkeypatch.setattr(asp, "ENCODING", tmp_path / "asp.lp")
+    found = plan(blocksworld, init, goal, planner="asp")
+    checked(blocksworld, init, goal, found)
+    assert found.stats["satelite"] is not None and shortest.stats["optimal"] and found.stats["optimal"]
+    assert len(found) == len(shortest) == 22
+
+
 def test_asp_plans_the_cheapest_plan_not_the_shortest(tmp_path):
     # The toll road a -> d is one step but costs 10; the way round costs 2 + 2 + 0.5.
     toll = written_domain(tmp_path, "toll", TOLL)
