@@ -346,7 +346,9 @@ class _Search:
             ctl.ground([("base", [])])
         base = grounding = time.monotonic() - started   # what a call took: the next is alike
         best: tuple[int, list[clingo.Symbol]] | None = None
-        steps = 0
+        # no plan has fewer steps than fewest_steps(): the horizons below it are not asked,
+        # their steps grounded in one call with the first that is
+        steps, grounded = self.fewest_steps(), 0
         self.satelite = None
         while True:
             if best is not None and self.lower_bound(steps) >= best[0]:
@@ -356,17 +358,16 @@ class _Search:
                     return self.found(best, optimal=False)
                 return Impasse(f"no plan of at most {limits.max_horizon} steps (the horizon limit)",
                                stats={"horizon": limits.max_horizon})
-            parts = [("check", [clingo.Number(steps)])]
-            if steps > 0:
-                parts.insert(0, ("step", [clingo.Number(steps)]))
+            parts = [("step", [clingo.Number(t)]) for t in range(grounded + 1, steps + 1)]
+            parts.append(("check", [clingo.Number(steps)]))
             if best is not None:
                 parts.append(("bound", [clingo.Number(steps), clingo.Number(best[0])]))
             if self.tunnel is not None and 2 * steps > limits.max_horizon:
                 parts.append(("length", [clingo.Number(steps), clingo.Number(limits.max_horizon)]))
-            # clingo's grounding cannot be interrupted: a step is not begun that would not end
+            # clingo's grounding cannot be interrupted: steps are not begun that would not end
             # in time, judged by the base program's (a step grounds about as much) or the last
             left = deadline - time.monotonic()
-            if left <= 0 or (steps > 0 and (base if steps == 1 else grounding) > left):
+            if left <= 0 or (steps - grounded) * (base if grounded == 0 else grounding) > left:
                 if best is not None:
                     return self.found(best, optimal=False)
                 return self.out_of_time(f"grounding horizon {self.fewest_actions(steps)} in clingo",
@@ -374,7 +375,8 @@ class _Search:
             started = time.monotonic()
             with guard.doing(f"while grounding horizon {self.fewest_actions(steps)} in clingo"):
                 ctl.ground(parts)
-            grounding = time.monotonic() - started
+            grounding = (time.monotonic() - started) / max(1, steps - grounded)   # a step's
+            grounded = steps
             query = clingo.Function("query", [clingo.Number(steps)])
             ctl.assign_external(query, True)
             models: list[tuple[int, list[clingo.Symbol]]] = []
