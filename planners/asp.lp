@@ -2,7 +2,9 @@
 %
 % The caller (planners/asp.py) grounds step(t) and check(t) for t = 1, 2, ...
 % and asks for the goal after the last step with the external query(t), so
-% the first plan found has the fewest steps; where steps may cost differently,
+% the first plan found has the fewest steps (it skips, grounding their steps
+% alone, the horizons too short for any plan: query(t) of a step whose check(t)
+% is never grounded is false); where steps may cost differently,
 % it optimizes each horizon's plans and goes on to higher horizons while a plan
 % of that many steps could still cost less than the best so far (bound(t,b)).
 %

@@ -9,7 +9,8 @@ clingo once, of the class, which leaves a step fewer rules to ground (measured: 
 on the benchmark's problems of ten objects); and step t holds only the actions that may
 be done by then, by delete-relaxed reachability from the state.  The horizon grows one
 step at a time (`step(t)` and `check(t)` are grounded for each new t and the goal is asked
-for with the external `query(t)`), so the first plan found has the fewest steps.  Plans
+for with the external `query(t)`), from the fewest steps any plan can take (the horizons
+below it are not asked), so the first plan found has the fewest steps.  Plans
 are cheapest by cost/2 (1 an action if it says nothing):
 where steps may cost differently, each horizon's plans are optimized and the horizon
 grows on while a plan of more steps could still cost less than the best so far.
