@@ -37,3 +37,21 @@ def test_the_floor_check_refuses_a_plan_that_does_not_hold(blocksworld):
     assert actions and blocks_floor.floor_check(init, actions, goal)
     assert not blocks_floor.floor_check(init, actions[1:], goal)
     assert not blocks_floor.floor_check(init, actions[:-1], goal)
+
+
+@pytest.mark.parametrize("args,tables", [(["--blocks", "300"], 2), (["--planner", "asp", "--blocks", "4", "--problems", "2"], 1)])
+def test_the_profile_of_planning_shows_where_the_planner_spends_its_time(args, tables):
+    # benchmarks/profile_plan.py: each table must be the planner's own calls, not empty
+    import subprocess
+    script = Path(__file__).resolve().parent.parent / "benchmarks" / "profile_plan.py"
+    r = subprocess.run([sys.executable, str(script), *args, "--top", "1000"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    if "asp" in args:
+        assert "2 problems of 4 blocks" in r.stdout
+        assert "clingo_control_ground" in r.stdout and "clingo_control_solve" in r.stdout
+    else:
+        assert r.stdout.count("Total time:") == tables
+        search, check = r.stdout.split("# checking the plan by simulation")
+        assert "midca_htn:decompose/11" in search and "midca_gamma:apply_terms" not in search
+        assert "midca_gamma:apply_terms/5" in check and "midca_htn:" not in check
