@@ -360,9 +360,9 @@ def write_csv(results: list[dict], path: Path, fields: list[str] | None = None) 
 
 
 def warm_plot() -> threading.Thread:
-    """Import what plot() needs in a thread of its own, to call while the runs go on: the
-    import takes half a second that this process would otherwise spend at the end, after
-    the runs, while it spends the runs waiting for results."""
+    """Import what plot() needs in a thread of its own, to call while the runs go on: this
+    process spends the runs waiting for results, and would otherwise import it at the end,
+    after the last run, when nothing else is left to do."""
     thread = threading.Thread(target=_figure_class, name="midca-warm-plot", daemon=True)
     thread.start()
     return thread
