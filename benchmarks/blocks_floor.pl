@@ -9,19 +9,21 @@
 
 /** <module> The Gupta-Nau methods as a bare Prolog loop: the Prolog floor
 
-kb/domains/blocksworld/methods.pl written out as one deterministic loop, for
-benchmarks/blocks_floor.py: the same axioms (ready/3, stuck/2, freed/8, the
-Home / Stuck / Done bookkeeping, Done an assoc), taken in the same order,
-so that it finds the very plan midca's HTN planner finds, but with no HTN
-engine between them and the machine: no tasks, no methods to choose, no
-search, no store, no loop or dead-end memo.  The state is the module's
-dynamic facts, changed with retract/1 and assertz/1 (nothing is ever undone,
-so no choice point is left).  It is what the methods cost in SWI-Prolog on
-its own, beside the plain-Python floor of the same methods.
+kb/domains/blocksworld/methods.pl run by one deterministic loop, for
+benchmarks/blocks_floor.py: its own axioms (ready/3, stuck/2, freed/8, the
+Home / Stuck / Done bookkeeping, Done an assoc), included here as they are,
+taken in the order its methods take them, so that it finds the very plan
+midca's HTN planner finds, but with no HTN engine between them and the
+machine: no tasks, no methods to choose, no search, no store, no loop or
+dead-end memo.  The state and the goal are this module's dynamic facts
+(the goal as goal/1, as midca keeps it), the state changed with retract/1
+and assertz/1 (nothing is ever undone, so no choice point is left).  It is
+what the methods cost in SWI-Prolog on its own, beside the plain-Python
+floor of the same methods.
 */
 
 :- dynamic on/2, ontable/1, clear/1, holding/1, handempty/0, block/1.
-:- dynamic goal_on/2, goal_ontable/1, goal_clear/1.
+:- dynamic goal/1.
 
 %!  floor_plan(+Init:list(string), +Goal:list(string), -Plan:string) is semidet.
 %
@@ -32,7 +34,7 @@ its own, beside the plain-Python floor of the same methods.
 floor_plan(Init, Goal, Plan) :-
     retractall(on(_, _)), retractall(ontable(_)), retractall(clear(_)),
     retractall(holding(_)), retractall(handempty), retractall(block(_)),
-    retractall(goal_on(_, _)), retractall(goal_ontable(_)), retractall(goal_clear(_)),
+    retractall(goal(_)),
     maplist(add_text, Init),
     maplist(add_goal_text, Goal),
     free_hand(Actions, Actions1),
@@ -47,10 +49,7 @@ add_text(Text) :-
 
 add_goal_text(Text) :-
     term_string(Atom, Text),
-    Atom =.. [Name|Args],
-    atom_concat(goal_, Name, GoalName),
-    GoalAtom =.. [GoalName|Args],
-    assertz(GoalAtom).
+    assertz(goal(Atom)).
 
 write_line(A) :-
     write_term(A, [quoted(true)]),
@@ -102,74 +101,6 @@ apply(unstack(X, Y)) :-
     retract(on(X, Y)), retract(clear(X)), retract(handempty),
     assertz(holding(X)), assertz(clear(Y)).
 
-%   The axioms, as in methods.pl.
+%   The axioms: methods.pl's own (its method/4 facts come along, unused).
 
-position(X, Where) :-
-    (   on(X, Y) -> Where = Y ; ontable(X) -> Where = table ).
-
-target(X, Where) :-
-    (   goal_on(X, Y) -> Where = Y ; Where = table ).
-
-in_place(X) :-
-    ontable(X), !,
-    \+ goal_on(X, _).
-in_place(X) :-
-    on(X, Y),
-    (   goal_on(X, Y)
-    ->  true
-    ;   \+ goal_on(X, _), \+ goal_ontable(X), \+ goal_on(_, Y), \+ goal_clear(Y)
-    ),
-    in_place(Y).
-
-initially_done(Done) :-
-    findall(X-true, ( ( ontable(X) ; on(X, _) ), in_place(X) ), Pairs),
-    list_to_assoc(Pairs, Done).
-
-done(X, Done) :-
-    get_assoc(X, Done, _).
-
-ready(X, Done, To) :-
-    clear(X),
-    \+ done(X, Done),
-    target(X, To),
-    (   To == table -> true ; clear(To), done(To, Done) ).
-
-stuck(X, Done) :-
-    clear(X), \+ ontable(X), \+ done(X, Done).
-
-candidates(Done, Home, Stuck) :-
-    findall(X, ( clear(X), ready(X, Done, _) ), Home),
-    findall(X, ( stuck(X, Done), \+ ready(X, Done, _) ), Stuck).
-
-choose_move(Home0, Stuck0, Done, X, To, Kind, Home, Stuck) :-
-    (   first(Home0, ready_to(Done, To), X, Home)
-    ->  Kind = home, Stuck = Stuck0
-    ;   first(Stuck0, stuck_(Done), X, Stuck),
-        Kind = aside, To = table, Home = []
-    ).
-
-ready_to(Done, To, X) :- ready(X, Done, To).
-stuck_(Done, X) :- stuck(X, Done).
-
-first([X|Xs], Test, Y, Rest) :-
-    (   call(Test, X) -> Y = X, Rest = Xs ; first(Xs, Test, Y, Rest) ).
-
-now_done(home, X, Done0, Done) :- put_assoc(X, Done0, true, Done).
-now_done(aside, _, Done, Done).
-
-freed(Kind, X, From, Done, Home0, Stuck0, Home, Stuck) :-
-    findall(B, freed_home(Kind, X, From, Done, B), New),
-    append(New, Home0, Home),
-    (   From \== table, stuck(From, Done), \+ ready(From, Done, _)
-    ->  Stuck = [From|Stuck0]
-    ;   Stuck = Stuck0
-    ).
-
-freed_home(home, X, _, Done, Z) :- goal_on(Z, X), ready(Z, Done, _).
-freed_home(_, _, From, Done, From) :- From \== table, ready(From, Done, _).
-freed_home(_, _, From, Done, Z) :- From \== table, done(From, Done), goal_on(Z, From), ready(Z, Done, _).
-
-goal_holds :-
-    \+ ( goal_on(X, Y), \+ on(X, Y) ),
-    \+ ( goal_ontable(X), \+ ontable(X) ),
-    \+ ( goal_clear(X), \+ clear(X) ).
+:- include('../kb/domains/blocksworld/methods.pl').
