@@ -7,14 +7,15 @@ plan midca finds.  It has no HTN engine, no search and no backtracking: it is wh
 methods cost when nothing general stands between them and the machine, the floor that
 midca's engine is measured against.  `floor_check` checks a plan by simulation the same
 plain way (the four operators on a set of atoms).  benchmarks/blocks_floor.pl is the same
-again as a bare Prolog loop (the methods' own axioms, the state as dynamic facts, no
-engine): what the methods cost in SWI-Prolog itself, run in this process through janus.
+again as a bare Prolog loop, with a check of its own (the methods' own axioms, the state in
+SWI-Prolog's fastest mutable store, a global variable a block, no engine): what the methods
+and a check cost in SWI-Prolog itself, run in this process through janus.
 
 For each size, random problems (midca's generator, fixed seeds) are written to files and
 solved twice: by `midca plan blocksworld FILE --json` in a process of its own (its peak
 memory measured by the operating system; its planning and checking times as midca reports
 them), and by both floors in this process.  Every plan is checked by simulation: midca's by
-`midca plan` itself (γ), the floor's by `floor_check`, and the plans are compared.
+`midca plan` itself (γ), the floors' by their checks, and the plans are compared.
 Prints medians per size: seconds (plan, check, the whole `midca plan` process), the ratios
 midca/floor and Prolog floor/floor, plan lengths, peak memory; --json for the rows.
 
@@ -179,14 +180,25 @@ def floor_check(init: list[str], plan: list[str], goal: list[str]) -> bool:
     return set(goal) <= state
 
 
-def prolog_floor_plan(init: list[str], goal: list[str]) -> list[str] | None:
-    """The plan of blocks_floor.pl's bare Prolog loop for init and goal (atom texts)."""
+def _prolog():
     from midca.logic import prolog
     jn = prolog.janus()
     if not jn.query_once("current_predicate(blocks_floor:floor_plan/3)")["truth"]:
         jn.query_once("use_module(F)", {"F": str(HERE / "blocks_floor.pl")})
-    r = jn.query_once("blocks_floor:floor_plan(I, G, P)", {"I": init, "G": goal})
-    return r["P"].splitlines() if r["truth"] else None
+    return jn
+
+
+def prolog_floor_plan(init: list[str], goal: list[str]) -> str | None:
+    """The plan of blocks_floor.pl's bare Prolog loop for init and goal (atom texts): one
+    text, an action a line, as midca hands a plan back."""
+    r = _prolog().query_once("blocks_floor:floor_plan(I, G, P)", {"I": init, "G": goal})
+    return r["P"] if r["truth"] else None
+
+
+def prolog_floor_check(init: list[str], plan: str, goal: list[str]) -> bool:
+    """blocks_floor.pl's check of a plan (one text, an action a line) by simulation."""
+    r = _prolog().query_once("blocks_floor:floor_check(I, P, G, V)", {"I": init, "P": plan, "G": goal})
+    return r["truth"] is True and r["V"] == "true"
 
 
 def midca_plan(problem: Path, scratch: Path) -> dict:
@@ -237,27 +249,36 @@ def run(sizes, seeds, folder: Path, progress) -> list[dict]:
             started = time.perf_counter()
             pl = prolog_floor_plan(init, goal)
             prolog_seconds = time.perf_counter() - started
+            started = time.perf_counter()
+            pl_ok = pl is not None and prolog_floor_check(init, pl, goal)
+            prolog_check_seconds = time.perf_counter() - started
             assert m["status"] == "plan" and m["valid"] is True, f"midca: {m['status']}, valid {m['valid']}"
             assert floor_ok, "the floor's plan does not hold when simulated"
-            assert pl == fp, "the Prolog floor's plan is not the floor's"
+            assert pl is not None and pl.splitlines() == fp, "the Prolog floor's plan is not the floor's"
+            assert pl_ok, "the Prolog floor's check refuses its plan"
             runs.append({**{k: v for k, v in m.items() if k != "plan"}, "length": len(m["plan"]),
                          "floor_seconds": floor_seconds, "floor_check_seconds": floor_check_seconds,
                          "floor_length": len(fp), "prolog_floor_seconds": prolog_seconds,
+                         "prolog_check_seconds": prolog_check_seconds,
                          "same_plan": m["plan"] == fp})
             r = runs[-1]
             progress(f"{n} blocks, seed {seed}: midca plan {r['plan_seconds']:.3f} s + check "
                      f"{r['check_seconds']:.3f} s ({r['process_seconds']:.2f} s, {r['peak_mb']:.0f} MB), "
                      f"floor {floor_seconds:.3f} s + {floor_check_seconds:.3f} s, "
-                     f"Prolog floor {prolog_seconds:.3f} s, "
+                     f"Prolog floor {prolog_seconds:.3f} s + {prolog_check_seconds:.3f} s, "
                      f"{'same plan' if r['same_plan'] else 'other plan'}")
         row = {"blocks": n, "problems": len(runs)}
         for key in ("plan_seconds", "check_seconds", "process_seconds", "peak_mb", "length",
-                    "floor_seconds", "floor_check_seconds", "floor_length", "prolog_floor_seconds"):
+                    "floor_seconds", "floor_check_seconds", "floor_length", "prolog_floor_seconds",
+                    "prolog_check_seconds"):
             row[key] = median([r[key] for r in runs])
         row["ratio_plan"] = median([r["plan_seconds"] / r["floor_seconds"] for r in runs])
         row["ratio_plan_check"] = median([(r["plan_seconds"] + r["check_seconds"])
                                           / (r["floor_seconds"] + r["floor_check_seconds"]) for r in runs])
         row["ratio_prolog_floor"] = median([r["prolog_floor_seconds"] / r["floor_seconds"] for r in runs])
+        row["ratio_prolog_floor_check"] = median([(r["prolog_floor_seconds"] + r["prolog_check_seconds"])
+                                                  / (r["floor_seconds"] + r["floor_check_seconds"])
+                                                  for r in runs])
         row["ratio_plan_prolog_floor"] = median([r["plan_seconds"] / r["prolog_floor_seconds"] for r in runs])
         row["same_plans"] = sum(r["same_plan"] for r in runs)
         row["us_per_block"] = row["plan_seconds"] / n * 1e6
@@ -269,17 +290,19 @@ def show(rows) -> None:
     print("\nRandom blocks-world problems, medians per size: midca (a `midca plan` process), the "
           "plain-Python floor and the bare Prolog loop (PL)")
     print(f"{'blocks':>7} {'n':>2} {'plan s':>8} {'check s':>8} {'process s':>9} {'peak MB':>8} "
-          f"{'floor s':>8} {'floor ck':>8} {'PL s':>7} {'x plan':>7} {'x p+c':>6} {'PL x':>5} "
-          f"{'x PL':>5} {'us/block':>8} {'length':>7} {'floor len':>9} {'same':>5}")
+          f"{'floor s':>8} {'floor ck':>8} {'PL s':>7} {'PL ck':>7} {'x plan':>7} {'x p+c':>6} "
+          f"{'PL x':>5} {'PL x p+c':>8} {'x PL':>5} {'us/block':>8} {'length':>7} {'floor len':>9} "
+          f"{'same':>5}")
     for r in rows:
         print(f"{r['blocks']:>7} {r['problems']:>2} {r['plan_seconds']:>8.3f} {r['check_seconds']:>8.3f} "
               f"{r['process_seconds']:>9.2f} {r['peak_mb']:>8.0f} {r['floor_seconds']:>8.3f} "
-              f"{r['floor_check_seconds']:>8.3f} {r['prolog_floor_seconds']:>7.3f} {r['ratio_plan']:>7.1f} "
-              f"{r['ratio_plan_check']:>6.1f} {r['ratio_prolog_floor']:>5.1f} {r['ratio_plan_prolog_floor']:>5.1f} "
-              f"{r['us_per_block']:>8.1f} {r['length']:>7g} {r['floor_length']:>9g} "
-              f"{r['same_plans']:>2}/{r['problems']}")
-    print("x plan, x p+c: midca / the Python floor (planning; planning and checking); PL x: the Prolog "
-          "floor / the Python floor; x PL: midca's planning / the Prolog floor")
+              f"{r['floor_check_seconds']:>8.3f} {r['prolog_floor_seconds']:>7.3f} "
+              f"{r['prolog_check_seconds']:>7.3f} {r['ratio_plan']:>7.1f} {r['ratio_plan_check']:>6.1f} "
+              f"{r['ratio_prolog_floor']:>5.1f} {r['ratio_prolog_floor_check']:>8.1f} "
+              f"{r['ratio_plan_prolog_floor']:>5.1f} {r['us_per_block']:>8.1f} {r['length']:>7g} "
+              f"{r['floor_length']:>9g} {r['same_plans']:>2}/{r['problems']}")
+    print("x plan, x p+c: midca / the Python floor (planning; planning and checking); PL x, PL x p+c: "
+          "the Prolog floor / the Python floor (the same); x PL: midca's planning / the Prolog floor's")
     if len(rows) > 1:
         first, last = rows[0], rows[-1]
         print(f"midca's planning time per block, {last['blocks']:,} against {first['blocks']:,} blocks: "

@@ -26,17 +26,35 @@ def test_both_floors_find_midcas_plan_and_it_holds(blocksworld, blocks, seed):
     python = blocks_floor.floor_plan(init, goal)
     prolog = blocks_floor.prolog_floor_plan(init, goal)
     assert python == list(midca.actions)
-    assert prolog == python
+    assert prolog is not None and prolog.splitlines() == python
     assert blocks_floor.floor_check(init, python, goal)
+    assert blocks_floor.prolog_floor_check(init, prolog, goal)
 
 
-def test_the_floor_check_refuses_a_plan_that_does_not_hold(blocksworld):
+def test_the_floor_checks_refuse_a_plan_that_does_not_hold(blocksworld):
     init, goal = random_problem(blocksworld, 20, 5)
     init = sorted(init)
     actions = blocks_floor.floor_plan(init, goal)
     assert actions and blocks_floor.floor_check(init, actions, goal)
     assert not blocks_floor.floor_check(init, actions[1:], goal)
     assert not blocks_floor.floor_check(init, actions[:-1], goal)
+
+    def text(plan):
+        return "".join(a + "\n" for a in plan)
+    assert blocks_floor.prolog_floor_check(init, text(actions), goal)
+    assert not blocks_floor.prolog_floor_check(init, text(actions[1:]), goal)     # a precondition fails
+    assert not blocks_floor.prolog_floor_check(init, text(actions[:-1]), goal)    # the goal is unmet
+    assert not blocks_floor.prolog_floor_check(init, text(actions)[:-1], goal)    # not a plan's text
+
+
+def test_the_prolog_floor_keeps_no_state_between_calls(blocksworld):
+    # its state lives in a thread's global variables: a second problem over the same blocks
+    # must not see the first one's
+    first, second = (sorted(random_problem(blocksworld, 30, s)[0]) for s in (6, 7))
+    goal2 = random_problem(blocksworld, 30, 7)[1]
+    assert blocks_floor.prolog_floor_plan(first, random_problem(blocksworld, 30, 6)[1])
+    again = blocks_floor.prolog_floor_plan(second, goal2)
+    assert again.splitlines() == blocks_floor.floor_plan(second, goal2)
 
 
 @pytest.mark.parametrize("args,tables", [(["--blocks", "300"], 2), (["--planner", "asp", "--blocks", "4", "--problems", "2"], 1)])
