@@ -230,6 +230,13 @@ def median(xs):
     return statistics.median(xs) if xs else None
 
 
+def timed(f, *args):
+    """(f(*args), the seconds it took)."""
+    started = time.perf_counter()
+    result = f(*args)
+    return result, time.perf_counter() - started
+
+
 def run(sizes, seeds, folder: Path, progress) -> list[dict]:
     from midca.logic.domain import Problem
     rows = []
@@ -240,18 +247,10 @@ def run(sizes, seeds, folder: Path, progress) -> list[dict]:
             m = midca_plan(path, folder)
             p = Problem.load(path)
             init, goal = sorted(p.init), list(p.goal)
-            started = time.perf_counter()
-            fp = floor_plan(init, goal)
-            floor_seconds = time.perf_counter() - started
-            started = time.perf_counter()
-            floor_ok = fp is not None and floor_check(init, fp, goal)
-            floor_check_seconds = time.perf_counter() - started
-            started = time.perf_counter()
-            pl = prolog_floor_plan(init, goal)
-            prolog_seconds = time.perf_counter() - started
-            started = time.perf_counter()
-            pl_ok = pl is not None and prolog_floor_check(init, pl, goal)
-            prolog_check_seconds = time.perf_counter() - started
+            fp, floor_seconds = timed(floor_plan, init, goal)
+            floor_ok, floor_check_seconds = timed(lambda: fp is not None and floor_check(init, fp, goal))
+            pl, prolog_seconds = timed(prolog_floor_plan, init, goal)
+            pl_ok, prolog_check_seconds = timed(lambda: pl is not None and prolog_floor_check(init, pl, goal))
             assert m["status"] == "plan" and m["valid"] is True, f"midca: {m['status']}, valid {m['valid']}"
             assert floor_ok, "the floor's plan does not hold when simulated"
             assert pl is not None and pl.splitlines() == fp, "the Prolog floor's plan is not the floor's"

@@ -14,7 +14,7 @@
 :- use_module(midca_pl(gamma), [remember_actions/3]).
 :- use_module(midca_pl(source), [source/5]).
 :- use_module(midca_pl(compile), [method_clause/5, domain_action/6, method_key/3]).
-:- use_module(midca_pl(util), [term_text/2, text_term/2, in_worker/2, message_text/2, with_lean_stacks/1]).
+:- use_module(midca_pl(util), [term_text/2, text_term/2, lines_text/2, in_worker/2, message_text/2, with_lean_stacks/1]).
 :- use_module(midca_pl(limits), [with_time_limit/3, where_text/2, seconds_text/2]).
 :- set_prolog_flag(optimise, true).      % arithmetic compiled inline (this file only)
 
@@ -160,13 +160,6 @@ plan_result(Steps, Search, Roots, Cost, Result) :-
         Result = Result0.put(_{roots:Roots, steps:Dicts})
     ;   Result = Result0
     ).
-
-lines_text(Terms, Text) :-
-    with_output_to(string(Text), maplist(write_line, Terms)).
-
-write_line(T) :-
-    write_term(T, [quoted(true), spacing(standard)]),
-    nl.
 
 step_dict(a(Id, A), _{id:Id, action:Text}) :-
     term_text(A, Text).

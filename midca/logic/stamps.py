@@ -33,42 +33,34 @@ def _settled(st: os.stat_result, read_at: int) -> bool:
 
 def digest(path: str | os.PathLike) -> str:
     """The SHA-1 of a file's bytes ("gone" for a file that cannot be read)."""
-    key = os.fspath(path)
-    try:
-        st = os.stat(key)
-    except OSError:
-        _DIGESTS.pop(key, None)
-        return "gone"
-    kept = _DIGESTS.get(key)
-    if kept is not None and kept[0] == _stamp(st):
-        return kept[1]
-    read_at = time.time_ns()
-    try:
-        value = hashlib.sha1(Path(key).read_bytes()).hexdigest()
-    except OSError:
-        return "gone"
-    if _settled(st, read_at):
-        _DIGESTS[key] = (_stamp(st), value)
-    else:
-        _DIGESTS.pop(key, None)
-    return value
+    return _kept(_DIGESTS, os.fspath(path), lambda key: hashlib.sha1(Path(key).read_bytes()).hexdigest(),
+                 "gone")
 
 
 def subfolders(folder: str | os.PathLike) -> tuple[str, ...]:
     """The names of a folder's subfolders, sorted (none if it is no folder)."""
-    key = os.fspath(folder)
+    return _kept(_LISTINGS, os.fspath(folder),
+                 lambda key: tuple(sorted(e.name for e in os.scandir(key) if e.is_dir())), ())
+
+
+def _kept(cache: dict, key: str, read, missing):
+    """read(key), or what it gave before while key's stamp is the same and was settled
+    then; `missing` for what cannot be stat'ed or read."""
     try:
         st = os.stat(key)
     except OSError:
-        return ()
-    kept = _LISTINGS.get(key)
+        cache.pop(key, None)
+        return missing
+    kept = cache.get(key)
     if kept is not None and kept[0] == _stamp(st):
         return kept[1]
     read_at = time.time_ns()
     try:
-        names = tuple(sorted(e.name for e in os.scandir(key) if e.is_dir()))
+        value = read(key)
     except OSError:
-        return ()
+        return missing
     if _settled(st, read_at):
-        _LISTINGS[key] = (_stamp(st), names)
-    return names
+        cache[key] = (_stamp(st), value)
+    else:
+        cache.pop(key, None)
+    return value

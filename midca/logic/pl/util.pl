@@ -2,6 +2,7 @@
           [                                     % Atoms as text
             term_text/2,                        % ?Term, ?Text
             terms_texts/2,                      % +Terms, -Texts
+            lines_text/2,                       % +Terms, -Text
             text_term/2,                        % +Text, -Term
             pi_list/2,                          % +PIs, -Text
                                                 % Errors as text
@@ -63,10 +64,18 @@ term_text(T, S) :-
 
 terms_texts([], []) :- !.
 terms_texts(Terms, Texts) :-
-    with_output_to(string(All), write_lines(Terms)),
+    lines_text(Terms, All),
     split_string(All, "\n", "", Parts),
     append(Texts, [""], Parts),
     !.
+
+%!  lines_text(+Terms, -Text) is det.
+%
+%   Text is the texts of Terms (as term_text/2 writes each), each followed
+%   by a newline, written in one go.
+
+lines_text(Terms, Text) :-
+    with_output_to(string(Text), write_lines(Terms)).
 
 write_lines([]).
 write_lines([T|Ts]) :-
